@@ -1,0 +1,14 @@
+// SPDX-License-Identifier: Apache-2.0
+// Subcommands the onboard component contributes to the `tofpilot` CLI.
+#pragma once
+
+namespace CLI {
+class App;
+}
+
+namespace tofpilot::onboard::cli {
+
+/// Adds `decide` to `app`; the chosen command stores its exit status in `*exit_code`.
+void add_commands(CLI::App& app, int* exit_code);
+
+}  // namespace tofpilot::onboard::cli

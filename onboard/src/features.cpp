@@ -1,0 +1,257 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tofpilot/onboard/features.hpp"
+
+#include <cstdint>
+
+#include "zone_bits.hpp"
+
+namespace tofpilot::onboard {
+namespace {
+
+using detail::highest_bit;
+using detail::load_word;
+using detail::lowest_bit;
+
+// Four zones at a time, one byte lane per zone. Returns bit 7 of lane k set iff zone k is
+// occupied: nb_target == 1, status in {5, 9}, 0 <= distance <= limit.
+// `far_bias` = 0x7FFF - limit per 16-bit lane: adding it to a distance in 0..0x7FFF sets
+// bit 15 exactly when the distance exceeds the limit, and never carries out of the lane.
+inline std::uint32_t occupied_lanes(std::uint32_t status4, std::uint32_t targets4,
+                                    std::uint32_t dist01, std::uint32_t dist23,
+                                    std::uint32_t far_bias) noexcept {
+  // status ^ 5 maps the valid statuses 5 and 9 to 0x00 and 0x0C, and only those: a lane is
+  // bad if it has a bit outside 0x0C or bits 2 and 3 differ, or nb_target != 1.
+  const std::uint32_t x = status4 ^ 0x05050505u;
+  std::uint32_t bad = (x & 0xF3F3F3F3u) | ((x ^ (x >> 1)) & 0x04040404u) |
+                      (targets4 ^ 0x01010101u);
+  // Far or negative distance: bit 15 / 31 of each distance pair.
+  const std::uint32_t far01 = (((dist01 & 0x7FFF7FFFu) + far_bias) | dist01) & 0x80008000u;
+  const std::uint32_t far23 = (((dist23 & 0x7FFF7FFFu) + far_bias) | dist23) & 0x80008000u;
+  bad |= ((far01 >> 8) & 0xFFu) | (far01 >> 16);      // zone 0 -> bit 7, zone 1 -> bit 15
+  bad |= (far23 << 8) | (far23 & 0x80000000u);       // zone 2 -> bit 23, zone 3 -> bit 31
+  // Lane is zero <=> occupied. Classic zero-byte test without cross-lane carries.
+  const std::uint32_t nonzero = ((bad & 0x7F7F7F7Fu) + 0x7F7F7F7Fu) | bad;
+  return ~nonzero & 0x80808080u;
+}
+
+// Bits 7, 15, 23, 31 -> bits 28..31 (the four partial products never collide).
+inline std::uint32_t lanes_to_top_nibble(std::uint32_t lanes) noexcept {
+  return lanes * 0x00204081u;
+}
+
+// Occupancy of 32 consecutive zones starting at `first` (a multiple of 32).
+inline std::uint32_t occupancy_half(const DepthFrame& f, unsigned first,
+                                    std::uint32_t far_bias) noexcept {
+  std::uint32_t bits = 0;
+  for (unsigned z = first; z < first + 32; z += 4) {
+    const std::uint32_t lanes = occupied_lanes(
+        load_word(&f.status[z]), load_word(&f.nb_target[z]), load_word(&f.distance_mm[z]),
+        load_word(&f.distance_mm[z + 2]), far_bias);
+    // Shift the accumulated nibbles down and put the new one on top: after 8 rounds zone
+    // `first` sits in bit 0.
+    bits = (bits >> 4) | (lanes_to_top_nibble(lanes) & 0xF0000000u);
+  }
+  return bits;
+}
+
+constexpr std::uint32_t kNotCol0 = 0xFEFEFEFEu;  // cells that may receive a left neighbour
+constexpr std::uint32_t kNotCol7 = 0x7F7F7F7Fu;
+
+// Grows `seed` within `within` until it stops changing: the 8-connected island(s) of
+// `within` that touch `seed`. Bit-parallel, one 3x3 dilation per round.
+inline ZoneMask flood(ZoneMask seed, ZoneMask within) noexcept {
+  std::uint32_t lo = seed.lo;
+  std::uint32_t hi = seed.hi;
+  for (;;) {
+    const std::uint32_t h_lo = lo | ((lo << 1) & kNotCol0) | ((lo >> 1) & kNotCol7);
+    const std::uint32_t h_hi = hi | ((hi << 1) & kNotCol0) | ((hi >> 1) & kNotCol7);
+    const std::uint32_t n_lo = (h_lo | (h_lo << 8) | (h_lo >> 8) | (h_hi << 24)) & within.lo;
+    const std::uint32_t n_hi = (h_hi | (h_hi << 8) | (h_hi >> 8) | (h_lo >> 24)) & within.hi;
+    if (n_lo == lo && n_hi == hi) return {lo, hi};
+    lo = n_lo;
+    hi = n_hi;
+  }
+}
+
+inline bool has_two_bits(ZoneMask m) noexcept {
+  // More than one bit: one half has two, or both halves have one.
+  return ((m.lo & (m.lo - 1)) | (m.hi & (m.hi - 1))) != 0 || (m.lo != 0 && m.hi != 0);
+}
+
+inline std::uint32_t min_in(std::uint32_t bits, const std::int16_t* dist,
+                            std::uint32_t best) noexcept {
+  for (; bits != 0; bits &= bits - 1) {
+    const auto d = static_cast<std::uint32_t>(dist[lowest_bit(bits)]);
+    best = d < best ? d : best;
+  }
+  return best;
+}
+
+// Per row byte: low byte = zones in the row, high byte = sum of their column indices.
+constexpr auto kRowStats = [] {
+  std::array<std::uint16_t, 256> t{};
+  for (unsigned b = 0; b < 256; ++b) {
+    unsigned n = 0;
+    unsigned cols = 0;
+    for (unsigned c = 0; c < 8; ++c) {
+      if ((b >> c) & 1u) {
+        ++n;
+        cols += c;
+      }
+    }
+    t[b] = static_cast<std::uint16_t>(n | (cols << 8));
+  }
+  return t;
+}();
+
+}  // namespace
+
+ZoneMask occupancy_mask(const DepthFrame& frame, std::uint16_t occupied_max_mm) noexcept {
+  const DepthFrame* f = &frame;
+  DepthFrame expanded;
+  if (frame.resolution != Resolution::k8x8) {
+    expanded = to_8x8(frame);
+    f = &expanded;
+  }
+  const std::uint32_t limit = occupied_max_mm > 0x7FFF ? 0x7FFFu : occupied_max_mm;
+  const std::uint32_t bias = (0x7FFFu - limit) * 0x00010001u;
+  return {occupancy_half(*f, 0, bias), occupancy_half(*f, 32, bias)};
+}
+
+void label_groups(ZoneMask occupied, std::uint8_t cap, GroupSet* out) noexcept {
+  if (cap > kMaxGroupCapacity) cap = kMaxGroupCapacity;
+  std::uint8_t total = 0;
+  std::uint8_t stored = 0;
+  ZoneMask rest = occupied;
+  while (!rest.empty()) {
+    // The first remaining zone in raster order starts the next island.
+    const ZoneMask seed = rest.lo != 0 ? ZoneMask{rest.lo & (0u - rest.lo), 0}
+                                       : ZoneMask{0, rest.hi & (0u - rest.hi)};
+    const ZoneMask island = flood(seed, rest);
+    rest.lo &= ~island.lo;
+    rest.hi &= ~island.hi;
+    if (stored < cap) out->masks[stored++] = island;
+    ++total;
+  }
+  out->total = total;
+  out->stored = stored;
+}
+
+std::int16_t group_min_distance_mm(ZoneMask group, const DepthFrame& frame) noexcept {
+  std::uint32_t best = min_in(group.lo, frame.distance_mm.data(), 0x7FFFu);
+  best = min_in(group.hi, frame.distance_mm.data() + 32, best);
+  return static_cast<std::int16_t>(best);
+}
+
+namespace {
+
+// Box, zone count and mean position of a non-empty island (no distances).
+ZoneGroup describe_shape(ZoneMask group) noexcept {
+  ZoneGroup g{};
+  std::uint32_t counts = 0;     // low byte: zones, high byte: sum of columns
+  std::uint32_t row_sum = 0;    // low byte: sum of rows (<= 8 * 28 = 224)
+  std::uint32_t col_bits = 0;
+  for (unsigned r = 0; r < 8; ++r) {
+    const std::uint32_t row = ((r < 4 ? group.lo : group.hi) >> (8 * (r & 3))) & 0xFFu;
+    const std::uint32_t s = kRowStats[row];
+    counts += s;
+    row_sum += (s & 0xFFu) * r;
+    col_bits |= row;
+  }
+  const std::uint32_t zones = counts & 0xFFu;
+  g.top_row = static_cast<std::uint8_t>(
+      group.lo != 0 ? lowest_bit(group.lo) / 8 : 4 + lowest_bit(group.hi) / 8);
+  g.bottom_row = static_cast<std::uint8_t>(
+      group.hi != 0 ? 4 + highest_bit(group.hi) / 8 : highest_bit(group.lo) / 8);
+  g.left_col = static_cast<std::uint8_t>(lowest_bit(col_bits));
+  g.right_col = static_cast<std::uint8_t>(highest_bit(col_bits));
+  g.mean_row = static_cast<float>(row_sum) / static_cast<float>(zones);
+  g.mean_col = static_cast<float>(counts >> 8) / static_cast<float>(zones);
+  g.pixel_count = static_cast<std::uint8_t>(zones);
+  return g;
+}
+
+}  // namespace
+
+ZoneGroup describe_group(ZoneMask group, const DepthFrame& frame) noexcept {
+  if (group.empty()) return ZoneGroup{};
+  ZoneGroup g = describe_shape(group);
+  g.min_distance_mm = group_min_distance_mm(group, frame);
+  return g;
+}
+
+DepthFrame to_8x8(const DepthFrame& frame) noexcept {
+  if (frame.resolution == Resolution::k8x8) return frame;
+  DepthFrame out{};
+  out.resolution = Resolution::k8x8;
+  for (unsigned i = 0; i < kMaxZones; ++i) {
+    const unsigned src = (i / 16) * 4 + (i % 8) / 2;  // row/2 * 4 + col/2
+    out.distance_mm[i] = frame.distance_mm[src];
+    out.nb_target[i] = frame.nb_target[src];
+    out.status[i] = frame.status[src];
+  }
+  return out;
+}
+
+FrameFeatures extract_features(const DepthFrame& frame, const AvoidanceParams& params) noexcept {
+  const DepthFrame* f = &frame;
+  DepthFrame expanded;
+  unsigned zone_scale_shift = 0;  // 8x8 zones per native zone = 1 << (2 * shift)
+  if (frame.resolution != Resolution::k8x8) {
+    expanded = to_8x8(frame);
+    f = &expanded;
+    zone_scale_shift = 1;
+  }
+  const std::uint32_t limit = params.occupied_max_mm > 0x7FFF ? 0x7FFFu : params.occupied_max_mm;
+  const std::uint32_t bias = (0x7FFFu - limit) * 0x00010001u;
+  const ZoneMask occupied{occupancy_half(*f, 0, bias), occupancy_half(*f, 32, bias)};
+
+  std::uint8_t cap = params.max_groups;
+  if (cap == 0) cap = 1;
+  if (cap > kMaxGroupCapacity) cap = kMaxGroupCapacity;
+
+  FrameFeatures out{};
+  std::uint8_t total = 0;
+  std::uint32_t best_mm = 0x8000u;  // above any valid distance
+  ZoneMask best{};
+  ZoneMask rest = occupied;
+  while (!rest.empty()) {
+    const ZoneMask seed = rest.lo != 0 ? ZoneMask{rest.lo & (0u - rest.lo), 0}
+                                       : ZoneMask{0, rest.hi & (0u - rest.hi)};
+    const ZoneMask island = flood(seed, rest);
+    rest.lo &= ~island.lo;
+    rest.hi &= ~island.hi;
+    if (total < cap) {
+      bool big_enough;
+      if (zone_scale_shift == 0 && params.min_group_pixels == 2) {
+        big_enough = has_two_bits(island);
+      } else {
+        const unsigned zones = static_cast<unsigned>(__builtin_popcount(island.lo) +
+                                                     __builtin_popcount(island.hi)) >>
+                               (2 * zone_scale_shift);
+        big_enough = zones >= params.min_group_pixels;
+      }
+      if (big_enough) {
+        std::uint32_t d = min_in(island.lo, f->distance_mm.data(), best_mm);
+        d = min_in(island.hi, f->distance_mm.data() + 32, d);
+        if (d < best_mm) {  // strict: the first island in raster order wins ties
+          best_mm = d;
+          best = island;
+          out.target_index = total;
+          out.has_target = true;
+        }
+      }
+    }
+    ++total;
+  }
+  out.group_count = total;
+  if (out.has_target) {
+    out.target = describe_shape(best);
+    out.target.min_distance_mm = static_cast<std::int16_t>(best_mm);
+    out.target.pixel_count = static_cast<std::uint8_t>(out.target.pixel_count >>
+                                                       (2 * zone_scale_shift));
+  }
+  return out;
+}
+
+}  // namespace tofpilot::onboard

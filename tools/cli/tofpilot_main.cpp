@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: Apache-2.0
+// The umbrella `tofpilot` command. It only wires subcommands; each component contributes its
+// own from its apps/ directory.
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"  // onboard/apps
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "tofpilot: depth-based obstacle avoidance for nano-drones with a multi-zone ToF sensor.\n"
+      "Run 'tofpilot <command> --help' for the options of a command."};
+  app.name("tofpilot");
+  app.require_subcommand(1, 1);
+  app.set_version_flag("--version", std::string(TOFPILOT_VERSION));
+  int exit_code = 0;
+  tofpilot::onboard::cli::add_commands(app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return exit_code;
+}
