@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: Apache-2.0
 # Cross-component tests and shared test helpers (tofpilot::testing).
-add_library(tofpilot_testing STATIC testing/alloc_counter.cpp)
+add_library(tofpilot_testing STATIC testing/alloc_counter.cpp testing/reference_features.cpp)
 add_library(tofpilot::testing ALIAS tofpilot_testing)
 target_include_directories(tofpilot_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tofpilot_testing PUBLIC tofpilot::onboard)
 tofpilot_warnings(tofpilot_testing)
 
 # Makes malloc/calloc/realloc calls from statically linked code count in
