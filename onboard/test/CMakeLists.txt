@@ -4,3 +4,8 @@ tofpilot_add_gtest(SRC features_test.cpp LINKLIBS tofpilot::onboard tofpilot::te
 tofpilot_add_gtest(SRC paper_policy_test.cpp LINKLIBS tofpilot::onboard)
 tofpilot_add_gtest(SRC setpoint_shaper_test.cpp LINKLIBS tofpilot::onboard)
 tofpilot_add_gtest(SRC supervisor_test.cpp LINKLIBS tofpilot::onboard)
+tofpilot_add_gtest(SRC tof_csv_test.cpp LINKLIBS tofpilot::onboard_cli)
+tofpilot_add_gtest(SRC core_no_alloc_test.cpp LINKLIBS tofpilot::onboard_cli tofpilot::testing)
+tofpilot_count_malloc(onboard_core_no_alloc_test)
+tofpilot_add_gtest(SRC decide_cli_test.cpp LABELS cli)
+add_dependencies(onboard_decide_cli_test tofpilot)

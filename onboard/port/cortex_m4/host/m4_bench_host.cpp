@@ -1,0 +1,411 @@
+// SPDX-License-Identifier: Apache-2.0
+// Host side of tools/m4-bench.
+//
+//   tofpilot_m4_bench_host prepare --frames-out F --expected-out E [--records-out R] CSV...
+//     Reads every state_ToF.csv (in the order given), writes the frames for the bare-metal
+//     harness (F), the host core's decisions on them (E) and a record list (R: one line per
+//     record, "<group>\t<name>\t<frames>\t<path>"). Formats: ../bench_record.hpp.
+//
+//   tofpilot_m4_bench_host compare --expected E --actual A [--records R] [--deltas D]
+//                                  [--show N] [--per-record]
+//     Compares the guest's decisions (A) with the host's (E) word by word and reports the
+//     number of mismatching frames and the first N mismatches (default 10). With the
+//     record list and the plugin's per-frame instruction counts (D: one decimal per line,
+//     in frame order) it also prints per-group (and optionally per-record) statistics.
+//
+// Exit status: 0 = all frames equal, 1 = mismatches, 2 = usage, input or format error.
+#include <algorithm>
+#include <array>
+#include <cinttypes>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "bench_record.hpp"
+#include "tof_csv.hpp"
+#include "tofpilot/onboard/avoidance_core.hpp"
+
+namespace {
+
+namespace m4 = tofpilot::onboard::m4bench;
+namespace fs = std::filesystem;
+using tofpilot::onboard::AvoidanceCore;
+using tofpilot::onboard::FrameDecision;
+using tofpilot::onboard::Resolution;
+
+constexpr int kExitOk = 0;
+constexpr int kExitMismatch = 1;
+constexpr int kExitError = 2;
+
+class Failure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+class UsageError : public Failure {
+ public:
+  using Failure::Failure;
+};
+
+constexpr std::string_view kUsage =
+    "usage:\n"
+    "  tofpilot_m4_bench_host prepare --frames-out F --expected-out E [--records-out R] "
+    "CSV...\n"
+    "  tofpilot_m4_bench_host compare --expected E --actual A [--records R] [--deltas D]\n"
+    "                                 [--show N] [--per-record]\n";
+
+struct RecordInfo {
+  std::string group;
+  std::string name;
+  std::size_t frames = 0;
+  std::string path;
+};
+
+// "<dataset>/Approach/A0/state_ToF.csv" -> group "Approach", name "Approach/A0".
+RecordInfo describe_record(const fs::path& csv) {
+  RecordInfo r;
+  r.path = csv.string();
+  const fs::path dir = csv.parent_path();
+  const std::string leaf = dir.filename().string();
+  const std::string parent = dir.parent_path().filename().string();
+  if (leaf.empty()) {
+    r.group = ".";
+    r.name = csv.filename().string();
+  } else if (parent.empty()) {
+    r.group = leaf;
+    r.name = leaf;
+  } else {
+    r.group = parent;
+    r.name = parent + "/" + leaf;
+  }
+  return r;
+}
+
+std::vector<std::uint8_t> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Failure("cannot open " + path);
+  std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(in)),
+                                 std::istreambuf_iterator<char>());
+  if (in.bad()) throw Failure("cannot read " + path);
+  return data;
+}
+
+void write_file(const std::string& path, const std::vector<std::uint8_t>& data) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw Failure("cannot create " + path);
+  out.write(reinterpret_cast<const char*>(data.data()),
+            static_cast<std::streamsize>(data.size()));
+  out.close();
+  if (!out) throw Failure("cannot write " + path);
+}
+
+void append_u32(std::vector<std::uint8_t>* buf, std::uint32_t v) {
+  std::array<std::uint8_t, 4> b{};
+  m4::put_u32(b.data(), v);
+  buf->insert(buf->end(), b.begin(), b.end());
+}
+
+std::uint32_t to_u32(std::size_t n, const char* what) {
+  if (n > UINT32_MAX) throw Failure(std::string("too many ") + what);
+  return static_cast<std::uint32_t>(n);
+}
+
+// --- prepare -------------------------------------------------------------------------------
+
+int prepare(const std::string& frames_out, const std::string& expected_out,
+            const std::string& records_out, const std::vector<std::string>& csvs) {
+  if (csvs.empty()) throw UsageError("prepare: no state_ToF.csv given");
+  std::vector<std::uint8_t> frames(m4::kFileHeaderBytes);
+  std::vector<std::uint8_t> expected(m4::kFileHeaderBytes);
+  std::ostringstream records;
+  AvoidanceCore core;
+  FrameDecision decision{};
+  std::array<std::uint8_t, m4::kFrameBytes> frame_bytes{};
+  std::array<std::uint8_t, m4::kDecisionBytes> decision_bytes{};
+  std::size_t total = 0;
+  for (const std::string& csv : csvs) {
+    const auto record = tofpilot::onboard::cli::read_tof_csv(csv);
+    RecordInfo info = describe_record(csv);
+    info.frames = record.size();
+    const std::uint32_t width = record.empty() || record.front().frame.resolution ==
+                                                      Resolution::k8x8
+                                    ? 8u
+                                    : 4u;
+    append_u32(&frames, to_u32(record.size(), "frames"));
+    append_u32(&frames, width);
+    append_u32(&expected, to_u32(record.size(), "frames"));
+    core.reset();  // state right after take-off, as the guest does
+    for (const auto& f : record) {
+      if ((f.frame.resolution == Resolution::k8x8 ? 8u : 4u) != width) {
+        throw Failure(csv + ": mixed 4x4 and 8x8 frames");
+      }
+      m4::encode_frame(f.frame, frame_bytes.data());
+      frames.insert(frames.end(), frame_bytes.begin(), frame_bytes.end());
+      core.step(f.frame, &decision);
+      m4::encode_decision(decision, decision_bytes.data());
+      expected.insert(expected.end(), decision_bytes.begin(), decision_bytes.end());
+    }
+    total += record.size();
+    records << info.group << '\t' << info.name << '\t' << info.frames << '\t' << info.path
+            << '\n';
+  }
+  const std::uint32_t n_records = to_u32(csvs.size(), "records");
+  m4::put_file_header(frames.data(), m4::kFramesMagic, n_records, to_u32(total, "frames"));
+  m4::put_file_header(expected.data(), m4::kDecisionsMagic,
+                      static_cast<std::uint32_t>(m4::kDecisionWords), n_records);
+  write_file(frames_out, frames);
+  write_file(expected_out, expected);
+  if (!records_out.empty()) {
+    const std::string text = records.str();
+    write_file(records_out, std::vector<std::uint8_t>(text.begin(), text.end()));
+  }
+  std::printf("m4-bench-host: prepared records=%u frames=%zu\n", n_records, total);
+  return kExitOk;
+}
+
+// --- compare -------------------------------------------------------------------------------
+
+// Frame counts per record of a decisions file, after checking its structure.
+std::vector<std::size_t> decision_layout(const std::vector<std::uint8_t>& d,
+                                         const std::string& name) {
+  if (d.size() < m4::kFileHeaderBytes) throw Failure(name + ": truncated header");
+  if (m4::get_u32(&d[0]) != m4::kDecisionsMagic || m4::get_u32(&d[4]) != m4::kFormatVersion) {
+    throw Failure(name + ": not a decisions file (magic/version)");
+  }
+  if (m4::get_u32(&d[8]) != m4::kDecisionWords) {
+    throw Failure(name + ": " + std::to_string(m4::get_u32(&d[8])) + " words per frame, expected " +
+                  std::to_string(m4::kDecisionWords));
+  }
+  const std::uint32_t records = m4::get_u32(&d[12]);
+  std::vector<std::size_t> counts;
+  std::size_t pos = m4::kFileHeaderBytes;
+  for (std::uint32_t r = 0; r < records; ++r) {
+    if (d.size() - pos < m4::kDecisionRecordHeaderBytes) {
+      throw Failure(name + ": truncated at record " + std::to_string(r));
+    }
+    const std::size_t n = m4::get_u32(&d[pos]);
+    pos += m4::kDecisionRecordHeaderBytes;
+    if ((d.size() - pos) / m4::kDecisionBytes < n) {
+      throw Failure(name + ": truncated in record " + std::to_string(r));
+    }
+    pos += n * m4::kDecisionBytes;
+    counts.push_back(n);
+  }
+  if (pos != d.size()) throw Failure(name + ": trailing bytes");
+  return counts;
+}
+
+std::vector<RecordInfo> read_records(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Failure("cannot open " + path);
+  std::vector<RecordInfo> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    RecordInfo r;
+    std::string frames;
+    if (!std::getline(fields, r.group, '\t') || !std::getline(fields, r.name, '\t') ||
+        !std::getline(fields, frames, '\t')) {
+      throw Failure(path + ": bad line '" + line + "'");
+    }
+    std::getline(fields, r.path);
+    r.frames = std::stoul(frames);
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<std::uint64_t> read_deltas(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Failure("cannot open " + path);
+  std::vector<std::uint64_t> out;
+  std::uint64_t v = 0;
+  while (in >> v) out.push_back(v);
+  if (!in.eof()) throw Failure(path + ": not a list of counts");
+  return out;
+}
+
+std::string word_text(std::size_t field, std::uint32_t w) {
+  char buf[64];
+  if (m4::decision_word_is_float(field)) {
+    float f = 0.0f;
+    std::memcpy(&f, &w, sizeof f);
+    std::snprintf(buf, sizeof buf, "%.9g (0x%08" PRIx32 ")", static_cast<double>(f), w);
+  } else {
+    std::snprintf(buf, sizeof buf, "%" PRId32, static_cast<std::int32_t>(w));
+  }
+  return buf;
+}
+
+// Nearest-rank percentile of sorted values (the plugin uses the same definition).
+std::uint64_t percentile(const std::vector<std::uint64_t>& sorted, unsigned p) {
+  if (sorted.empty()) return 0;
+  std::size_t rank = (sorted.size() * p + 99) / 100;  // ceil(p/100 * n)
+  if (rank == 0) rank = 1;
+  return sorted[rank - 1];
+}
+
+void print_stats(const char* kind, const std::string& name, std::size_t records,
+                 std::vector<std::uint64_t> v) {
+  std::sort(v.begin(), v.end());
+  long double sum = 0;
+  for (const auto x : v) sum += static_cast<long double>(x);
+  const double mean = v.empty() ? 0.0 : static_cast<double>(sum / static_cast<long double>(v.size()));
+  std::printf("m4 %s %-12s records=%zu frames=%zu mean=%.1f min=%" PRIu64 " p50=%" PRIu64
+              " p99=%" PRIu64 " max=%" PRIu64 "\n",
+              kind, name.c_str(), records, v.size(), mean, v.empty() ? 0 : v.front(),
+              percentile(v, 50), percentile(v, 99), v.empty() ? 0 : v.back());
+}
+
+int compare(const std::string& expected_path, const std::string& actual_path,
+            const std::string& records_path, const std::string& deltas_path, std::size_t show,
+            bool per_record) {
+  const auto expected = read_file(expected_path);
+  const auto actual = read_file(actual_path);
+  const auto counts = decision_layout(expected, expected_path);
+  if (decision_layout(actual, actual_path) != counts) {
+    throw Failure(actual_path + ": record/frame counts differ from " + expected_path);
+  }
+  std::vector<RecordInfo> records;
+  if (!records_path.empty()) {
+    records = read_records(records_path);
+    if (records.size() != counts.size()) throw Failure(records_path + ": wrong record count");
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+      if (records[r].frames != counts[r]) throw Failure(records_path + ": wrong frame count");
+    }
+  }
+  auto record_name = [&](std::size_t r) {
+    return r < records.size() ? records[r].name : "record " + std::to_string(r);
+  };
+
+  std::size_t frames = 0;
+  std::size_t bad_frames = 0;
+  std::size_t bad_words = 0;
+  std::size_t pos = m4::kFileHeaderBytes;
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    pos += m4::kDecisionRecordHeaderBytes;
+    for (std::size_t k = 0; k < counts[r]; ++k, ++frames, pos += m4::kDecisionBytes) {
+      bool frame_bad = false;
+      for (std::size_t i = 0; i < m4::kDecisionWords; ++i) {
+        const std::uint32_t e = m4::get_u32(&expected[pos + 4 * i]);
+        const std::uint32_t a = m4::get_u32(&actual[pos + 4 * i]);
+        if (e == a) continue;
+        frame_bad = true;
+        ++bad_words;
+        if (bad_words <= show) {
+          std::printf("mismatch: %s frame %zu (csv line %zu) %s: host %s, m4 %s\n",
+                      record_name(r).c_str(), k, 65 * k + 1, m4::kDecisionWordNames[i],
+                      word_text(i, e).c_str(), word_text(i, a).c_str());
+        }
+      }
+      if (frame_bad) ++bad_frames;
+    }
+  }
+
+  if (!deltas_path.empty()) {
+    const auto deltas = read_deltas(deltas_path);
+    if (deltas.size() != frames) {
+      throw Failure(deltas_path + ": " + std::to_string(deltas.size()) +
+                    " counts for " + std::to_string(frames) + " frames");
+    }
+    std::map<std::string, std::pair<std::size_t, std::vector<std::uint64_t>>> groups;
+    std::vector<std::string> group_order;
+    std::size_t at = 0;
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+      const std::vector<std::uint64_t> mine(deltas.begin() + static_cast<std::ptrdiff_t>(at),
+                                            deltas.begin() +
+                                                static_cast<std::ptrdiff_t>(at + counts[r]));
+      at += counts[r];
+      const std::string g = r < records.size() ? records[r].group : "all";
+      auto [it, inserted] = groups.try_emplace(g);
+      if (inserted) group_order.push_back(g);
+      it->second.first += 1;
+      it->second.second.insert(it->second.second.end(), mine.begin(), mine.end());
+      if (per_record) print_stats("record", record_name(r), 1, mine);
+    }
+    for (const auto& g : group_order) {
+      print_stats("group ", g, groups[g].first, groups[g].second);
+    }
+    print_stats("all   ", "all", counts.size(), deltas);
+  }
+
+  std::printf("compare: records=%zu frames=%zu mismatching_frames=%zu mismatching_words=%zu\n",
+              counts.size(), frames, bad_frames, bad_words);
+  return bad_frames == 0 ? kExitOk : kExitMismatch;
+}
+
+// --- main ----------------------------------------------------------------------------------
+
+int run(int argc, char** argv) {
+  if (argc < 2) throw UsageError("missing mode");
+  const std::string mode = argv[1];
+  std::map<std::string, std::string> opt;
+  std::vector<std::string> positional;
+  bool per_record = false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--per-record") {
+      per_record = true;
+    } else if (a.rfind("--", 0) == 0) {
+      if (i + 1 >= argc) throw UsageError(a + " needs a value");
+      opt[a] = argv[++i];
+    } else {
+      positional.push_back(a);
+    }
+  }
+  auto take = [&](const std::string& key, bool required) {
+    const auto it = opt.find(key);
+    if (it == opt.end()) {
+      if (required) throw UsageError(mode + ": " + key + " is required");
+      return std::string();
+    }
+    std::string v = it->second;
+    opt.erase(it);
+    return v;
+  };
+  int rc = kExitError;
+  if (mode == "prepare") {
+    const auto f = take("--frames-out", true);
+    const auto e = take("--expected-out", true);
+    const auto r = take("--records-out", false);
+    if (!opt.empty()) throw UsageError("prepare: unknown option " + opt.begin()->first);
+    rc = prepare(f, e, r, positional);
+  } else if (mode == "compare") {
+    const auto e = take("--expected", true);
+    const auto a = take("--actual", true);
+    const auto r = take("--records", false);
+    const auto d = take("--deltas", false);
+    const auto s = take("--show", false);
+    if (!opt.empty()) throw UsageError("compare: unknown option " + opt.begin()->first);
+    if (!positional.empty()) throw UsageError("compare: unexpected argument " + positional[0]);
+    rc = compare(e, a, r, d, s.empty() ? 10 : std::stoul(s), per_record);
+  } else if (mode == "--help" || mode == "-h") {
+    std::fputs(kUsage.data(), stdout);
+    rc = kExitOk;
+  } else {
+    throw UsageError("unknown mode " + mode);
+  }
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "m4-bench-host: error: %s\n%s", e.what(), kUsage.data());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "m4-bench-host: error: %s\n", e.what());
+  }
+  return kExitError;
+}
