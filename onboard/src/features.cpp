@@ -12,46 +12,49 @@ using detail::highest_bit;
 using detail::load_word;
 using detail::lowest_bit;
 
-// Four zones at a time, one byte lane per zone. Returns bit 7 of lane k set iff zone k is
-// occupied: nb_target == 1, status in {5, 9}, 0 <= distance <= limit.
-// `far_bias` = 0x7FFF - limit per 16-bit lane: adding it to a distance in 0..0x7FFF sets
-// bit 15 exactly when the distance exceeds the limit, and never carries out of the lane.
-inline std::uint32_t occupied_lanes(std::uint32_t status4, std::uint32_t targets4,
-                                    std::uint32_t dist01, std::uint32_t dist23,
-                                    std::uint32_t far_bias) noexcept {
-  // status ^ 5 maps the valid statuses 5 and 9 to 0x00 and 0x0C, and only those: a lane is
-  // bad if it has a bit outside 0x0C or bits 2 and 3 differ, or nb_target != 1.
-  const std::uint32_t x = status4 ^ 0x05050505u;
-  std::uint32_t bad = (x & 0xF3F3F3F3u) | ((x ^ (x >> 1)) & 0x04040404u) |
-                      (targets4 ^ 0x01010101u);
-  // Far or negative distance: bit 15 / 31 of each distance pair.
-  const std::uint32_t far01 = (((dist01 & 0x7FFF7FFFu) + far_bias) | dist01) & 0x80008000u;
-  const std::uint32_t far23 = (((dist23 & 0x7FFF7FFFu) + far_bias) | dist23) & 0x80008000u;
-  bad |= ((far01 >> 8) & 0xFFu) | (far01 >> 16);      // zone 0 -> bit 7, zone 1 -> bit 15
-  bad |= (far23 << 8) | (far23 & 0x80000000u);       // zone 2 -> bit 23, zone 3 -> bit 31
-  // Lane is zero <=> occupied. Classic zero-byte test without cross-lane carries.
-  const std::uint32_t nonzero = ((bad & 0x7F7F7F7Fu) + 0x7F7F7F7Fu) | bad;
-  return ~nonzero & 0x80808080u;
+// Occupancy of zones 4k..4k+3 as a nibble (bit j = zone 4k + j): nb_target == 1, status in
+// {5, 9} and 0 <= distance <= limit. Word-parallel, one byte lane per zone, with early exits
+// for the common words without any target (34 % of the dataset) or without a valid zone.
+//
+// `far_bias` = 0x8000 - (limit + 1) per 16-bit lane: (distance | 0x8000) - (limit + 1) keeps
+// bit 15 set exactly when the distance exceeds the limit and never borrows across lanes;
+// OR-ing the distance itself also marks negative distances as not occupied.
+inline std::uint32_t occupied_nibble(const DepthFrame& f, unsigned first,
+                                     std::uint32_t near_limit) noexcept {
+  const std::uint32_t targets = load_word(&f.nb_target[first]);
+  if (targets == 0) return 0;
+  // status ^ 5 maps the valid statuses 5 and 9 to 0x00 and 0x0C and nothing else to either;
+  // (x & ~8) ^ (bit 3 of x moved to bit 2) is zero exactly for those two values.
+  const std::uint32_t x = load_word(&f.status[first]) ^ 0x05050505u;
+  const std::uint32_t bad =
+      ((x & 0xF7F7F7F7u) ^ ((x >> 1) & 0x04040404u)) | (targets ^ 0x01010101u);
+  // Zero-byte test without cross-lane carries: bit 7 of a lane set <=> the lane is zero.
+  const std::uint32_t valid = ~(((bad & 0x7F7F7F7Fu) + 0x7F7F7F7Fu) | bad) & 0x80808080u;
+  if (valid == 0) return 0;
+  const std::uint32_t d01 = load_word(&f.distance_mm[first]);
+  const std::uint32_t d23 = load_word(&f.distance_mm[first + 2]);
+  const std::uint32_t far01 = (((d01 | 0x80008000u) - near_limit) | d01) & 0x80008000u;
+  const std::uint32_t far23 = (((d23 | 0x80008000u) - near_limit) | d23) & 0x80008000u;
+  // Far flags of zones 0..3 to bits 7, 15, 23, 31 like `valid`.
+  const std::uint32_t far = ((far01 >> 8) & 0xFFu) | (far01 >> 16) | (far23 << 8) |
+                            (far23 & 0x80000000u);
+  // Bits 7, 15, 23, 31 -> bits 28..31 (the four partial products never collide).
+  return ((valid & ~far) * 0x00204081u) >> 28;
 }
 
-// Bits 7, 15, 23, 31 -> bits 28..31 (the four partial products never collide).
-inline std::uint32_t lanes_to_top_nibble(std::uint32_t lanes) noexcept {
-  return lanes * 0x00204081u;
-}
-
-// Occupancy of 32 consecutive zones starting at `first` (a multiple of 32).
+// Occupancy of the 32 zones starting at `first` (0 or 32): bit j = zone first + j.
 inline std::uint32_t occupancy_half(const DepthFrame& f, unsigned first,
-                                    std::uint32_t far_bias) noexcept {
+                                    std::uint32_t near_limit) noexcept {
   std::uint32_t bits = 0;
-  for (unsigned z = first; z < first + 32; z += 4) {
-    const std::uint32_t lanes = occupied_lanes(
-        load_word(&f.status[z]), load_word(&f.nb_target[z]), load_word(&f.distance_mm[z]),
-        load_word(&f.distance_mm[z + 2]), far_bias);
-    // Shift the accumulated nibbles down and put the new one on top: after 8 rounds zone
-    // `first` sits in bit 0.
-    bits = (bits >> 4) | (lanes_to_top_nibble(lanes) & 0xF0000000u);
-  }
+#pragma GCC unroll 8
+  for (unsigned k = 0; k < 8; ++k) bits |= occupied_nibble(f, first + 4 * k, near_limit) << (4 * k);
   return bits;
+}
+
+// (limit + 1) in both 16-bit lanes, limit clamped to int16.
+constexpr std::uint32_t near_limit_lanes(std::uint16_t occupied_max_mm) noexcept {
+  const std::uint32_t limit = occupied_max_mm > 0x7FFF ? 0x7FFFu : occupied_max_mm;
+  return (limit + 1) * 0x00010001u;
 }
 
 constexpr std::uint32_t kNotCol0 = 0xFEFEFEFEu;  // cells that may receive a left neighbour
@@ -71,6 +74,14 @@ inline ZoneMask flood(ZoneMask seed, ZoneMask within) noexcept {
     lo = n_lo;
     hi = n_hi;
   }
+}
+
+// Portable SWAR popcount (no libgcc call on the M4).
+inline unsigned popcount(std::uint32_t x) noexcept {
+  x = x - ((x >> 1) & 0x55555555u);
+  x = (x & 0x33333333u) + ((x >> 2) & 0x33333333u);
+  x = (x + (x >> 4)) & 0x0F0F0F0Fu;
+  return (x * 0x01010101u) >> 24;
 }
 
 inline bool has_two_bits(ZoneMask m) noexcept {
@@ -107,15 +118,12 @@ constexpr auto kRowStats = [] {
 }  // namespace
 
 ZoneMask occupancy_mask(const DepthFrame& frame, std::uint16_t occupied_max_mm) noexcept {
-  const DepthFrame* f = &frame;
-  DepthFrame expanded;
+  const std::uint32_t near_limit = near_limit_lanes(occupied_max_mm);
   if (frame.resolution != Resolution::k8x8) {
-    expanded = to_8x8(frame);
-    f = &expanded;
+    const DepthFrame expanded = to_8x8(frame);
+    return {occupancy_half(expanded, 0, near_limit), occupancy_half(expanded, 32, near_limit)};
   }
-  const std::uint32_t limit = occupied_max_mm > 0x7FFF ? 0x7FFFu : occupied_max_mm;
-  const std::uint32_t bias = (0x7FFFu - limit) * 0x00010001u;
-  return {occupancy_half(*f, 0, bias), occupancy_half(*f, 32, bias)};
+  return {occupancy_half(frame, 0, near_limit), occupancy_half(frame, 32, near_limit)};
 }
 
 void label_groups(ZoneMask occupied, std::uint8_t cap, GroupSet* out) noexcept {
@@ -151,6 +159,7 @@ ZoneGroup describe_shape(ZoneMask group) noexcept {
   std::uint32_t counts = 0;     // low byte: zones, high byte: sum of columns
   std::uint32_t row_sum = 0;    // low byte: sum of rows (<= 8 * 28 = 224)
   std::uint32_t col_bits = 0;
+#pragma GCC unroll 8
   for (unsigned r = 0; r < 8; ++r) {
     const std::uint32_t row = ((r < 4 ? group.lo : group.hi) >> (8 * (r & 3))) & 0xFFu;
     const std::uint32_t s = kRowStats[row];
@@ -193,22 +202,19 @@ DepthFrame to_8x8(const DepthFrame& frame) noexcept {
   return out;
 }
 
-FrameFeatures extract_features(const DepthFrame& frame, const AvoidanceParams& params) noexcept {
-  const DepthFrame* f = &frame;
-  DepthFrame expanded;
-  unsigned zone_scale_shift = 0;  // 8x8 zones per native zone = 1 << (2 * shift)
-  if (frame.resolution != Resolution::k8x8) {
-    expanded = to_8x8(frame);
-    f = &expanded;
-    zone_scale_shift = 1;
-  }
-  const std::uint32_t limit = params.occupied_max_mm > 0x7FFF ? 0x7FFFu : params.occupied_max_mm;
-  const std::uint32_t bias = (0x7FFFu - limit) * 0x00010001u;
-  const ZoneMask occupied{occupancy_half(*f, 0, bias), occupancy_half(*f, 32, bias)};
+namespace {
+
+// Stages 1-4 on an 8x8 frame; `zone_scale_shift` = 1 when it was expanded from 4x4 (then
+// four 8x8 zones make one native zone).
+inline FrameFeatures extract_8x8(const DepthFrame& f, const AvoidanceParams& params,
+                                 unsigned zone_scale_shift) noexcept {
+  const std::uint32_t near_limit = near_limit_lanes(params.occupied_max_mm);
+  const ZoneMask occupied{occupancy_half(f, 0, near_limit), occupancy_half(f, 32, near_limit)};
 
   std::uint8_t cap = params.max_groups;
   if (cap == 0) cap = 1;
   if (cap > kMaxGroupCapacity) cap = kMaxGroupCapacity;
+  const bool default_size_rule = zone_scale_shift == 0 && params.min_group_pixels == 2;
 
   FrameFeatures out{};
   std::uint8_t total = 0;
@@ -223,17 +229,15 @@ FrameFeatures extract_features(const DepthFrame& frame, const AvoidanceParams& p
     rest.hi &= ~island.hi;
     if (total < cap) {
       bool big_enough;
-      if (zone_scale_shift == 0 && params.min_group_pixels == 2) {
+      if (default_size_rule) {
         big_enough = has_two_bits(island);
       } else {
-        const unsigned zones = static_cast<unsigned>(__builtin_popcount(island.lo) +
-                                                     __builtin_popcount(island.hi)) >>
-                               (2 * zone_scale_shift);
+        const unsigned zones = (popcount(island.lo) + popcount(island.hi)) >> (2 * zone_scale_shift);
         big_enough = zones >= params.min_group_pixels;
       }
       if (big_enough) {
-        std::uint32_t d = min_in(island.lo, f->distance_mm.data(), best_mm);
-        d = min_in(island.hi, f->distance_mm.data() + 32, d);
+        std::uint32_t d = min_in(island.lo, f.distance_mm.data(), best_mm);
+        d = min_in(island.hi, f.distance_mm.data() + 32, d);
         if (d < best_mm) {  // strict: the first island in raster order wins ties
           best_mm = d;
           best = island;
@@ -248,10 +252,23 @@ FrameFeatures extract_features(const DepthFrame& frame, const AvoidanceParams& p
   if (out.has_target) {
     out.target = describe_shape(best);
     out.target.min_distance_mm = static_cast<std::int16_t>(best_mm);
-    out.target.pixel_count = static_cast<std::uint8_t>(out.target.pixel_count >>
-                                                       (2 * zone_scale_shift));
+    out.target.pixel_count =
+        static_cast<std::uint8_t>(out.target.pixel_count >> (2 * zone_scale_shift));
   }
   return out;
+}
+
+// Kept out of line so the 8x8 path carries no 264-byte temporary.
+[[gnu::noinline]] FrameFeatures extract_4x4(const DepthFrame& frame,
+                                            const AvoidanceParams& params) noexcept {
+  return extract_8x8(to_8x8(frame), params, 1);
+}
+
+}  // namespace
+
+FrameFeatures extract_features(const DepthFrame& frame, const AvoidanceParams& params) noexcept {
+  if (frame.resolution != Resolution::k8x8) return extract_4x4(frame, params);
+  return extract_8x8(frame, params, 0);
 }
 
 }  // namespace tofpilot::onboard

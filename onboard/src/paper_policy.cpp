@@ -54,25 +54,26 @@ DeadEndHandler::DeadEndHandler(const AvoidanceParams& params) noexcept
 
 void DeadEndHandler::reset() noexcept {
   history_ = {-turn_max_, 0.0f, 0.0f, 0.0f, 0.0f};
+  hard_ = {-1, 0, 0, 0, 0};
+  hard_right_ = 1;
+  hard_left_ = 0;
   write_index_ = 0;
 }
 
 float DeadEndHandler::update(float turn_raw, bool* fired) noexcept {
-  const float hard_right = -turn_max_ + kHardTurnEpsilon;
-  const float hard_left = turn_max_ - kHardTurnEpsilon;
-  unsigned right = 0;
-  unsigned left = 0;
-  for (const float h : history_) {
-    right += h < hard_right ? 1u : 0u;
-    left += h > hard_left ? 1u : 0u;
-  }
+  // Only +-turn_max counts as hard (within 1e-4); +-0.7, 0 and -0 do not.
+  const std::int8_t cls = turn_raw < -turn_max_ + kHardTurnEpsilon  ? std::int8_t{-1}
+                          : turn_raw > turn_max_ - kHardTurnEpsilon ? std::int8_t{1}
+                                                                    : std::int8_t{0};
   float out = turn_raw;
-  *fired = false;
-  if ((turn_raw < hard_right || turn_raw > hard_left) && right + left >= trigger_count_) {
-    out = right > left ? -turn_dead_end_ : turn_dead_end_;  // a tie turns left
-    *fired = true;
-  }
-  history_[write_index_] = turn_raw;  // the raw turn, never the override
+  *fired = cls != 0 && hard_right_ + hard_left_ >= trigger_count_;
+  if (*fired) out = hard_right_ > hard_left_ ? -turn_dead_end_ : turn_dead_end_;  // tie: left
+  // Store the raw turn (never the override) over the oldest slot.
+  const std::int8_t old = hard_[write_index_];
+  hard_right_ = static_cast<std::uint8_t>(hard_right_ - (old < 0) + (cls < 0));
+  hard_left_ = static_cast<std::uint8_t>(hard_left_ - (old > 0) + (cls > 0));
+  hard_[write_index_] = cls;
+  history_[write_index_] = turn_raw;
   write_index_ = static_cast<std::uint8_t>(write_index_ + 1 == kHistoryLength ? 0 : write_index_ + 1);
   return out;
 }

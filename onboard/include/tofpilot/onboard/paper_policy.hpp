@@ -58,6 +58,11 @@ class DeadEndHandler final {
   float turn_dead_end_;
   std::uint8_t trigger_count_;
   std::array<float, kHistoryLength> history_{};
+  // Hard-turn class of each slot (-1 right, +1 left, 0 other) and the running counts, so an
+  // update is O(1) instead of rescanning the floats.
+  std::array<std::int8_t, kHistoryLength> hard_{};
+  std::uint8_t hard_right_ = 0;
+  std::uint8_t hard_left_ = 0;
   std::uint8_t write_index_ = 0;
 };
 
