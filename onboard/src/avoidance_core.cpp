@@ -12,9 +12,9 @@ void AvoidanceCore::reset() noexcept {
 }
 
 void AvoidanceCore::step(const DepthFrame& frame, FrameDecision* out) noexcept {
-  out->features = extract_features(frame, params_);
-  out->command = policy_.decide(out->features);
-  out->setpoint = shaper_.shape(out->command);
+  extract_features(frame, params_, &out->features);
+  policy_.decide(out->features, &out->command);
+  shaper_.shape(out->command, &out->setpoint);
 }
 
 }  // namespace tofpilot::onboard

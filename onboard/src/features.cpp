@@ -12,13 +12,10 @@ using detail::highest_bit;
 using detail::load_word;
 using detail::lowest_bit;
 
-// Occupancy of zones 4k..4k+3 as a nibble (bit j = zone 4k + j): nb_target == 1, status in
-// {5, 9} and 0 <= distance <= limit. Word-parallel, one byte lane per zone, with early exits
-// for the common words without any target (34 % of the dataset) or without a valid zone.
-//
-// `far_bias` = 0x8000 - (limit + 1) per 16-bit lane: (distance | 0x8000) - (limit + 1) keeps
-// bit 15 set exactly when the distance exceeds the limit and never borrows across lanes;
-// OR-ing the distance itself also marks negative distances as not occupied.
+// Occupancy of zones 4k..4k+3 as a nibble in the order (z0, z2, z1, z3), bit 0 first; see
+// unpermute_nibbles(). Conditions: nb_target == 1, status in {5, 9}, 0 <= distance <= limit.
+// Word-parallel, one byte lane per zone, with early exits for the common words without any
+// target (34 % of the dataset) or without a valid zone.
 inline std::uint32_t occupied_nibble(const DepthFrame& f, unsigned first,
                                      std::uint32_t near_limit) noexcept {
   const std::uint32_t targets = load_word(&f.nb_target[first]);
@@ -31,15 +28,23 @@ inline std::uint32_t occupied_nibble(const DepthFrame& f, unsigned first,
   // Zero-byte test without cross-lane carries: bit 7 of a lane set <=> the lane is zero.
   const std::uint32_t valid = ~(((bad & 0x7F7F7F7Fu) + 0x7F7F7F7Fu) | bad) & 0x80808080u;
   if (valid == 0) return 0;
+  // (distance | 0x8000) - (limit + 1) has bit 15 set exactly when distance > limit and never
+  // borrows across the 16-bit lanes; OR-ing the distance also marks negative distances.
   const std::uint32_t d01 = load_word(&f.distance_mm[first]);
   const std::uint32_t d23 = load_word(&f.distance_mm[first + 2]);
-  const std::uint32_t far01 = (((d01 | 0x80008000u) - near_limit) | d01) & 0x80008000u;
-  const std::uint32_t far23 = (((d23 | 0x80008000u) - near_limit) | d23) & 0x80008000u;
-  // Far flags of zones 0..3 to bits 7, 15, 23, 31 like `valid`.
-  const std::uint32_t far = ((far01 >> 8) & 0xFFu) | (far01 >> 16) | (far23 << 8) |
-                            (far23 & 0x80000000u);
-  // Bits 7, 15, 23, 31 -> bits 28..31 (the four partial products never collide).
-  return ((valid & ~far) * 0x00204081u) >> 28;
+  const std::uint32_t far01 = ((d01 | 0x80008000u) - near_limit) | d01;  // z0 @15, z1 @31
+  const std::uint32_t far23 = ((d23 | 0x80008000u) - near_limit) | d23;  // z2 @15, z3 @31
+  const std::uint32_t far = ((far01 & 0x80008000u) >> 1) | (far23 & 0x80008000u);
+  // Both multiplications gather four flags into bits 28..31 as (z0, z2, z1, z3); their
+  // partial products never collide, so there are no carries:
+  //   valid bits 7, 23, 15, 31 times 2^21 + 2^6 + 2^15 + 1;  far bits 14, 15, 30, 31 times 2^14 + 1.
+  return ((valid * 0x00208041u) & ~(far * 0x00004001u)) >> 28;
+}
+
+// Nibbles (z0, z2, z1, z3) -> (z0, z1, z2, z3): swap bits 1 and 2 of every nibble.
+constexpr std::uint32_t unpermute_nibbles(std::uint32_t m) noexcept {
+  const std::uint32_t t = ((m >> 1) ^ m) & 0x22222222u;
+  return m ^ (t | (t << 1));
 }
 
 // Occupancy of the 32 zones starting at `first` (0 or 32): bit j = zone first + j.
@@ -48,7 +53,7 @@ inline std::uint32_t occupancy_half(const DepthFrame& f, unsigned first,
   std::uint32_t bits = 0;
 #pragma GCC unroll 8
   for (unsigned k = 0; k < 8; ++k) bits |= occupied_nibble(f, first + 4 * k, near_limit) << (4 * k);
-  return bits;
+  return unpermute_nibbles(bits);
 }
 
 // (limit + 1) in both 16-bit lanes, limit clamped to int16.
@@ -206,8 +211,8 @@ namespace {
 
 // Stages 1-4 on an 8x8 frame; `zone_scale_shift` = 1 when it was expanded from 4x4 (then
 // four 8x8 zones make one native zone).
-inline FrameFeatures extract_8x8(const DepthFrame& f, const AvoidanceParams& params,
-                                 unsigned zone_scale_shift) noexcept {
+inline void extract_8x8(const DepthFrame& f, const AvoidanceParams& params,
+                        unsigned zone_scale_shift, FrameFeatures* result) noexcept {
   const std::uint32_t near_limit = near_limit_lanes(params.occupied_max_mm);
   const ZoneMask occupied{occupancy_half(f, 0, near_limit), occupancy_half(f, 32, near_limit)};
 
@@ -216,7 +221,9 @@ inline FrameFeatures extract_8x8(const DepthFrame& f, const AvoidanceParams& par
   if (cap > kMaxGroupCapacity) cap = kMaxGroupCapacity;
   const bool default_size_rule = zone_scale_shift == 0 && params.min_group_pixels == 2;
 
-  FrameFeatures out{};
+  FrameFeatures& out = *result;
+  out.has_target = false;
+  out.target_index = 0;
   std::uint8_t total = 0;
   std::uint32_t best_mm = 0x8000u;  // above any valid distance
   ZoneMask best{};
@@ -254,21 +261,26 @@ inline FrameFeatures extract_8x8(const DepthFrame& f, const AvoidanceParams& par
     out.target.min_distance_mm = static_cast<std::int16_t>(best_mm);
     out.target.pixel_count =
         static_cast<std::uint8_t>(out.target.pixel_count >> (2 * zone_scale_shift));
+  } else {
+    out.target = ZoneGroup{};
   }
-  return out;
 }
 
 // Kept out of line so the 8x8 path carries no 264-byte temporary.
-[[gnu::noinline]] FrameFeatures extract_4x4(const DepthFrame& frame,
-                                            const AvoidanceParams& params) noexcept {
-  return extract_8x8(to_8x8(frame), params, 1);
+[[gnu::noinline]] void extract_4x4(const DepthFrame& frame, const AvoidanceParams& params,
+                                   FrameFeatures* out) noexcept {
+  extract_8x8(to_8x8(frame), params, 1, out);
 }
 
 }  // namespace
 
-FrameFeatures extract_features(const DepthFrame& frame, const AvoidanceParams& params) noexcept {
-  if (frame.resolution != Resolution::k8x8) return extract_4x4(frame, params);
-  return extract_8x8(frame, params, 0);
+void extract_features(const DepthFrame& frame, const AvoidanceParams& params,
+                      FrameFeatures* out) noexcept {
+  if (frame.resolution != Resolution::k8x8) {
+    extract_4x4(frame, params, out);
+  } else {
+    extract_8x8(frame, params, 0, out);
+  }
 }
 
 }  // namespace tofpilot::onboard

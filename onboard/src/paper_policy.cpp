@@ -60,7 +60,8 @@ void DeadEndHandler::reset() noexcept {
   write_index_ = 0;
 }
 
-float DeadEndHandler::update(float turn_raw, bool* fired) noexcept {
+[[gnu::always_inline]] inline float DeadEndHandler::update_inline(float turn_raw,
+                                                                  bool* fired) noexcept {
   // Only +-turn_max counts as hard (within 1e-4); +-0.7, 0 and -0 do not.
   const std::int8_t cls = turn_raw < -turn_max_ + kHardTurnEpsilon  ? std::int8_t{-1}
                           : turn_raw > turn_max_ - kHardTurnEpsilon ? std::int8_t{1}
@@ -78,6 +79,10 @@ float DeadEndHandler::update(float turn_raw, bool* fired) noexcept {
   return out;
 }
 
+float DeadEndHandler::update(float turn_raw, bool* fired) noexcept {
+  return update_inline(turn_raw, fired);
+}
+
 PaperPolicy::PaperPolicy(const AvoidanceParams& params) noexcept
     : params_(params),
       react_span_mm_(to_f32(params.react_distance_mm - params.stop_distance_mm)),
@@ -85,10 +90,11 @@ PaperPolicy::PaperPolicy(const AvoidanceParams& params) noexcept
 
 void PaperPolicy::reset() noexcept { dead_end_.reset(); }
 
-PolicyCommand PaperPolicy::decide_stateless(const ZoneGroup& target) const noexcept {
+void PaperPolicy::decide_stateless(const ZoneGroup& target, PolicyCommand* out) const noexcept {
   const AvoidanceParams& p = params_;
   const int d = target.min_distance_mm;
-  PolicyCommand c{};
+  PolicyCommand& c = *out;
+  c = PolicyCommand{};
   float turn = 0.0f;
   if (d <= p.fear_distance_mm) {
     c.vx = p.fear_vx;
@@ -139,18 +145,16 @@ PolicyCommand PaperPolicy::decide_stateless(const ZoneGroup& target) const noexc
   }
   c.turn_raw = turn;
   c.turn_out = turn;
-  return c;
 }
 
-PolicyCommand PaperPolicy::decide(const FrameFeatures& features) noexcept {
+void PaperPolicy::decide(const FrameFeatures& features, PolicyCommand* out) noexcept {
   if (!features.has_target) {
-    PolicyCommand c{};
-    c.vx = 1.0f;  // nothing to avoid: full speed, history untouched
-    return c;
+    *out = PolicyCommand{};
+    out->vx = 1.0f;  // nothing to avoid: full speed, history untouched
+    return;
   }
-  PolicyCommand c = decide_stateless(features.target);
-  c.turn_out = dead_end_.update(c.turn_raw, &c.dead_end);
-  return c;
+  decide_stateless(features.target, out);
+  out->turn_out = dead_end_.update_inline(out->turn_raw, &out->dead_end);
 }
 
 }  // namespace tofpilot::onboard

@@ -29,7 +29,7 @@ void SetpointShaper::reset() noexcept {
   previous_vx_mps_ = 0.0f;
 }
 
-Setpoint SetpointShaper::shape(const PolicyCommand& command) noexcept {
+void SetpointShaper::shape(const PolicyCommand& command, Setpoint* out) noexcept {
   // Every step in float32 and in the firmware's order: the golden sp_z depends on it.
   float vx = command.vx > kFullSpeedCommand ? max_vx_mps_ : command.vx;
   const float vz = command.vz * max_vz_mps_;
@@ -51,7 +51,7 @@ Setpoint SetpointShaper::shape(const PolicyCommand& command) noexcept {
   if (vx < p && p - vx > decel_step_mps_) vx = p - decel_step_mps_;
   previous_vx_mps_ = vx;
 
-  return Setpoint{vx, 0.0f, z, yaw_rate};
+  *out = Setpoint{vx, 0.0f, z, yaw_rate};
 }
 
 }  // namespace tofpilot::onboard

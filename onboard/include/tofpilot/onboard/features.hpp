@@ -85,7 +85,15 @@ void label_groups(ZoneMask occupied, std::uint8_t cap, GroupSet* out) noexcept;
 /// Stages 1-4 in one pass: occupancy, islands, selection of the nearest island with at least
 /// `min_group_pixels` zones among the stored ones (first in raster order on ties), and the
 /// features of that island only. Never allocates, never fails.
-[[nodiscard]] FrameFeatures extract_features(const DepthFrame& frame,
-                                             const AvoidanceParams& params) noexcept;
+void extract_features(const DepthFrame& frame, const AvoidanceParams& params,
+                      FrameFeatures* out) noexcept;
+
+/// Value-returning form of the above.
+[[nodiscard]] inline FrameFeatures extract_features(const DepthFrame& frame,
+                                                    const AvoidanceParams& params) noexcept {
+  FrameFeatures out;
+  extract_features(frame, params, &out);
+  return out;
+}
 
 }  // namespace tofpilot::onboard

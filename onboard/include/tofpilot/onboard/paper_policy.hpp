@@ -54,6 +54,9 @@ class DeadEndHandler final {
   }
 
  private:
+  friend class PaperPolicy;
+  float update_inline(float turn_raw, bool* fired) noexcept;  // update(), inlined into decide()
+
   float turn_max_;
   float turn_dead_end_;
   std::uint8_t trigger_count_;
@@ -73,9 +76,19 @@ class PaperPolicy final {
  public:
   explicit PaperPolicy(const AvoidanceParams& params = {}) noexcept;
   void reset() noexcept;
-  [[nodiscard]] PolicyCommand decide(const FrameFeatures& features) noexcept;
+  void decide(const FrameFeatures& features, PolicyCommand* out) noexcept;
+  [[nodiscard]] PolicyCommand decide(const FrameFeatures& features) noexcept {
+    PolicyCommand c;
+    decide(features, &c);
+    return c;
+  }
   /// The decision tree alone (no history), for tests and tools.
-  [[nodiscard]] PolicyCommand decide_stateless(const ZoneGroup& target) const noexcept;
+  void decide_stateless(const ZoneGroup& target, PolicyCommand* out) const noexcept;
+  [[nodiscard]] PolicyCommand decide_stateless(const ZoneGroup& target) const noexcept {
+    PolicyCommand c;
+    decide_stateless(target, &c);
+    return c;
+  }
   [[nodiscard]] const DeadEndHandler& dead_end_handler() const noexcept { return dead_end_; }
 
  private:

@@ -23,7 +23,12 @@ class SetpointShaper final {
   explicit SetpointShaper(const AvoidanceParams& params = {}) noexcept;
   /// Back to the state right after take-off: height = default height, previous vx = 0.
   void reset() noexcept;
-  [[nodiscard]] Setpoint shape(const PolicyCommand& command) noexcept;
+  void shape(const PolicyCommand& command, Setpoint* out) noexcept;
+  [[nodiscard]] Setpoint shape(const PolicyCommand& command) noexcept {
+    Setpoint sp;
+    shape(command, &sp);
+    return sp;
+  }
   [[nodiscard]] float height_m() const noexcept { return height_m_; }
   [[nodiscard]] float previous_vx_mps() const noexcept { return previous_vx_mps_; }
 
