@@ -65,19 +65,43 @@ constexpr std::uint32_t near_limit_lanes(std::uint16_t occupied_max_mm) noexcept
 constexpr std::uint32_t kNotCol0 = 0xFEFEFEFEu;  // cells that may receive a left neighbour
 constexpr std::uint32_t kNotCol7 = 0x7F7F7F7Fu;
 
+// Where a dilation may land: the island's own zones, and those of them that may receive a
+// neighbour from the left (not column 0) or from the right (not column 7). Precomputing
+// these masks makes the horizontal step free of its wrap-around masks.
+struct GrowMasks {
+  ZoneMask any, from_left, from_right;
+};
+
+[[gnu::always_inline]] inline GrowMasks grow_masks(ZoneMask within) noexcept {
+  return {within, {within.lo & kNotCol0, within.hi & kNotCol0},
+          {within.lo & kNotCol7, within.hi & kNotCol7}};
+}
+
+// One 3x3 dilation of (lo, hi), clipped to the masks: vertical first, then horizontal.
+[[gnu::always_inline]] inline void grow(std::uint32_t* lo, std::uint32_t* hi,
+                                        const GrowMasks& m) noexcept {
+  const std::uint32_t v_lo = *lo | (*lo << 8) | (*lo >> 8) | (*hi << 24);
+  const std::uint32_t v_hi = *hi | (*hi << 8) | (*hi >> 8) | (*lo >> 24);
+  *lo = (v_lo & m.any.lo) | ((v_lo << 1) & m.from_left.lo) | ((v_lo >> 1) & m.from_right.lo);
+  *hi = (v_hi & m.any.hi) | ((v_hi << 1) & m.from_left.hi) | ((v_hi >> 1) & m.from_right.hi);
+}
+
 // Grows `seed` within `within` until it stops changing: the 8-connected island(s) of
 // `within` that touch `seed`. Bit-parallel, one 3x3 dilation per round.
-inline ZoneMask flood(ZoneMask seed, ZoneMask within) noexcept {
+[[gnu::always_inline]] inline ZoneMask flood(ZoneMask seed, ZoneMask within) noexcept {
+  const GrowMasks m = grow_masks(within);
   std::uint32_t lo = seed.lo;
   std::uint32_t hi = seed.hi;
+  // Two rounds per check: the fixed point is the same, and the loop carries no copies.
   for (;;) {
-    const std::uint32_t h_lo = lo | ((lo << 1) & kNotCol0) | ((lo >> 1) & kNotCol7);
-    const std::uint32_t h_hi = hi | ((hi << 1) & kNotCol0) | ((hi >> 1) & kNotCol7);
-    const std::uint32_t n_lo = (h_lo | (h_lo << 8) | (h_lo >> 8) | (h_hi << 24)) & within.lo;
-    const std::uint32_t n_hi = (h_hi | (h_hi << 8) | (h_hi >> 8) | (h_lo >> 24)) & within.hi;
-    if (n_lo == lo && n_hi == hi) return {lo, hi};
-    lo = n_lo;
-    hi = n_hi;
+    std::uint32_t a_lo = lo;
+    std::uint32_t a_hi = hi;
+    grow(&a_lo, &a_hi, m);
+    if (a_lo == lo && a_hi == hi) return {lo, hi};
+    lo = a_lo;
+    hi = a_hi;
+    grow(&lo, &hi, m);
+    if (a_lo == lo && a_hi == hi) return {lo, hi};
   }
 }
 
@@ -89,16 +113,43 @@ inline unsigned popcount(std::uint32_t x) noexcept {
   return (x * 0x01010101u) >> 24;
 }
 
+// Islands of `occupied` in raster order of their first zone; the first `cap` are written to
+// `masks`. Returns the number of islands (uncapped).
+template <typename Mask>
+[[gnu::always_inline]] inline std::uint8_t label_islands(ZoneMask occupied, std::uint8_t cap,
+                                                         Mask* masks) noexcept {
+  std::uint8_t total = 0;
+  ZoneMask rest = occupied;
+  while (!rest.empty()) {
+    // The first remaining zone in raster order starts the next island.
+    const ZoneMask seed = rest.lo != 0 ? ZoneMask{rest.lo & (0u - rest.lo), 0}
+                                       : ZoneMask{0, rest.hi & (0u - rest.hi)};
+    const ZoneMask island = flood(seed, rest);
+    rest.lo &= ~island.lo;
+    rest.hi &= ~island.hi;
+    if (total < cap) {
+      masks[total].lo = island.lo;
+      masks[total].hi = island.hi;
+    }
+    ++total;
+  }
+  return total;
+}
+
 inline bool has_two_bits(ZoneMask m) noexcept {
   // More than one bit: one half has two, or both halves have one.
   return ((m.lo & (m.lo - 1)) | (m.hi & (m.hi - 1))) != 0 || (m.lo != 0 && m.hi != 0);
 }
 
-inline std::uint32_t min_in(std::uint32_t bits, const std::int16_t* dist,
+// Smallest distance of the zones in `bits` (bit j = dist[j]), or `best` if that is smaller.
+// Walks the bit-reversed mask with clz, so each zone costs clz, load, min and clear only.
+[[gnu::always_inline]] inline std::uint32_t min_in(std::uint32_t bits, const std::int16_t* dist,
                             std::uint32_t best) noexcept {
-  for (; bits != 0; bits &= bits - 1) {
-    const auto d = static_cast<std::uint32_t>(dist[lowest_bit(bits)]);
+  for (std::uint32_t rev = detail::reverse_bits(bits); rev != 0;) {
+    const auto zone = static_cast<unsigned>(__builtin_clz(rev));
+    const auto d = static_cast<std::uint32_t>(dist[zone]);
     best = d < best ? d : best;
+    rev &= ~(0x80000000u >> zone);
   }
   return best;
 }
@@ -133,21 +184,8 @@ ZoneMask occupancy_mask(const DepthFrame& frame, std::uint16_t occupied_max_mm) 
 
 void label_groups(ZoneMask occupied, std::uint8_t cap, GroupSet* out) noexcept {
   if (cap > kMaxGroupCapacity) cap = kMaxGroupCapacity;
-  std::uint8_t total = 0;
-  std::uint8_t stored = 0;
-  ZoneMask rest = occupied;
-  while (!rest.empty()) {
-    // The first remaining zone in raster order starts the next island.
-    const ZoneMask seed = rest.lo != 0 ? ZoneMask{rest.lo & (0u - rest.lo), 0}
-                                       : ZoneMask{0, rest.hi & (0u - rest.hi)};
-    const ZoneMask island = flood(seed, rest);
-    rest.lo &= ~island.lo;
-    rest.hi &= ~island.hi;
-    if (stored < cap) out->masks[stored++] = island;
-    ++total;
-  }
-  out->total = total;
-  out->stored = stored;
+  out->total = label_islands(occupied, cap, out->masks.data());
+  out->stored = out->total < cap ? out->total : cap;
 }
 
 std::int16_t group_min_distance_mm(ZoneMask group, const DepthFrame& frame) noexcept {
@@ -219,45 +257,48 @@ inline void extract_8x8(const DepthFrame& f, const AvoidanceParams& params,
   std::uint8_t cap = params.max_groups;
   if (cap == 0) cap = 1;
   if (cap > kMaxGroupCapacity) cap = kMaxGroupCapacity;
-  const bool default_size_rule = zone_scale_shift == 0 && params.min_group_pixels == 2;
+  // Deliberately uninitialised (ZoneMask's member initialisers would cost a 128-byte memset):
+  // only the first min(total, cap) entries are written and read.
+  struct RawMask {
+    std::uint32_t lo, hi;
+  };
+  RawMask islands[kMaxGroupCapacity];
+  const std::uint8_t total = label_islands(occupied, cap, islands);
+  const unsigned stored = total < cap ? total : cap;
 
+  // Selection: the nearest stored island with enough zones; strict '<' keeps the first in
+  // raster order on ties.
+  const bool default_size_rule = zone_scale_shift == 0 && params.min_group_pixels == 2;
+  // Own register for the upper half's distances: Thumb-2 has no [base, index, offset] load.
+  const std::int16_t* upper_distances = f.distance_mm.data() + 32;
+  __asm__("" : "+r"(upper_distances));
   FrameFeatures& out = *result;
   out.has_target = false;
   out.target_index = 0;
-  std::uint8_t total = 0;
   std::uint32_t best_mm = 0x8000u;  // above any valid distance
-  ZoneMask best{};
-  ZoneMask rest = occupied;
-  while (!rest.empty()) {
-    const ZoneMask seed = rest.lo != 0 ? ZoneMask{rest.lo & (0u - rest.lo), 0}
-                                       : ZoneMask{0, rest.hi & (0u - rest.hi)};
-    const ZoneMask island = flood(seed, rest);
-    rest.lo &= ~island.lo;
-    rest.hi &= ~island.hi;
-    if (total < cap) {
-      bool big_enough;
-      if (default_size_rule) {
-        big_enough = has_two_bits(island);
-      } else {
-        const unsigned zones = (popcount(island.lo) + popcount(island.hi)) >> (2 * zone_scale_shift);
-        big_enough = zones >= params.min_group_pixels;
-      }
-      if (big_enough) {
-        std::uint32_t d = min_in(island.lo, f.distance_mm.data(), best_mm);
-        d = min_in(island.hi, f.distance_mm.data() + 32, d);
-        if (d < best_mm) {  // strict: the first island in raster order wins ties
-          best_mm = d;
-          best = island;
-          out.target_index = total;
-          out.has_target = true;
-        }
-      }
+  unsigned best = 0;
+  for (unsigned k = 0; k < stored; ++k) {
+    const ZoneMask island{islands[k].lo, islands[k].hi};
+    bool big_enough;
+    if (default_size_rule) {
+      big_enough = has_two_bits(island);
+    } else {
+      const unsigned zones = (popcount(island.lo) + popcount(island.hi)) >> (2 * zone_scale_shift);
+      big_enough = zones >= params.min_group_pixels;
     }
-    ++total;
+    if (!big_enough) continue;
+    std::uint32_t d = min_in(island.lo, f.distance_mm.data(), best_mm);
+    d = min_in(island.hi, upper_distances, d);
+    if (d < best_mm) {
+      best_mm = d;
+      best = k;
+      out.has_target = true;
+    }
   }
   out.group_count = total;
   if (out.has_target) {
-    out.target = describe_shape(best);
+    out.target_index = static_cast<std::uint8_t>(best);
+    out.target = describe_shape(ZoneMask{islands[best].lo, islands[best].hi});
     out.target.min_distance_mm = static_cast<std::int16_t>(best_mm);
     out.target.pixel_count =
         static_cast<std::uint8_t>(out.target.pixel_count >> (2 * zone_scale_shift));
