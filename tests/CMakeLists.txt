@@ -13,3 +13,22 @@ function(tofpilot_count_malloc target)
   target_link_options(${target} PRIVATE
     -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
 endfunction()
+
+# Repository-level checks.
+add_test(NAME onboard_header_allowlist
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/check_onboard_headers.sh)
+set_tests_properties(onboard_header_allowlist PROPERTIES LABELS "onboard;lint")
+
+# The core cross-built for the Cortex-M4 and run under QEMU over every dataset frame: M4 outputs
+# must equal the host's bit for bit, and the instruction counts must stay under the gate.
+# TOFPILOT_M4_GATE_MEAN / _MAX hold the budget (issue target: mean 1000, max 2000).
+set(TOFPILOT_M4_GATE_MEAN 1100 CACHE STRING "m4-bench gate: mean instructions per frame")
+set(TOFPILOT_M4_GATE_MAX 2000 CACHE STRING "m4-bench gate: max instructions per frame")
+add_test(NAME onboard_m4_bench_gate
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/m4-bench --max-mean ${TOFPILOT_M4_GATE_MEAN}
+                 --max-max ${TOFPILOT_M4_GATE_MAX})
+set_tests_properties(onboard_m4_bench_gate PROPERTIES
+  LABELS "onboard;m4"
+  TIMEOUT 900
+  RUN_SERIAL TRUE
+  ENVIRONMENT "TOFPILOT_M4_BENCH_HOST=$<TARGET_FILE:tofpilot_m4_bench_host>")

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "decide.hpp"
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <ostream>
 #include <system_error>
+
+#include <CLI/CLI.hpp>
 
 #include "commands.hpp"
 
@@ -66,8 +67,9 @@ std::string format_decision_row(std::int64_t ts_ms, std::size_t frame_index,
 void print_summary(std::ostream& os, const std::string& source, const DecideSummary& s) {
   const auto pct = [&](std::size_t n) {
     char buf[16];
-    std::snprintf(buf, sizeof buf, "%5.1f%%",
-                  s.frames == 0 ? 0.0 : 100.0 * static_cast<double>(n) / static_cast<double>(s.frames));
+    std::snprintf(
+        buf, sizeof buf, "%5.1f%%",
+        s.frames == 0 ? 0.0 : 100.0 * static_cast<double>(n) / static_cast<double>(s.frames));
     return std::string(buf);
   };
   os << "decide: " << source << "\n";
@@ -86,8 +88,7 @@ void print_summary(std::ostream& os, const std::string& source, const DecideSumm
 
 int run_decide(const DecideOptions& options, std::ostream& out, std::ostream& err) {
   if (options.policy != "paper") {
-    err << "tofpilot decide: error: unknown policy '" << options.policy
-        << "' (available: paper)\n";
+    err << "tofpilot decide: error: unknown policy '" << options.policy << "' (available: paper)\n";
     return 2;
   }
   std::vector<TofRecordFrame> frames;
@@ -107,19 +108,18 @@ int run_decide(const DecideOptions& options, std::ostream& out, std::ostream& er
     tmp += ".partial";
     file.open(tmp, std::ios::binary | std::ios::trunc);
     if (!file) {
-      err << "tofpilot decide: error: " << options.out_csv.string()
-          << ": cannot open for writing: " << std::error_code(errno, std::generic_category()).message()
-          << "\n";
+      err << "tofpilot decide: error: " << options.out_csv.string() << ": cannot open for writing: "
+          << std::error_code(errno, std::generic_category()).message() << "\n";
       return 1;
     }
   }
   std::ostream& csv = options.out_csv.empty() ? out : file;
   csv << kDecisionCsvHeader << '\n';
   const DecideSummary summary =
-      run_core(frames, AvoidanceParams{}, [&](const TofRecordFrame& f, std::size_t i,
-                                              const FrameDecision& d) {
-        csv << format_decision_row(f.timestamp_ms, i, d) << '\n';
-      });
+      run_core(frames, AvoidanceParams{},
+               [&](const TofRecordFrame& f, std::size_t i, const FrameDecision& d) {
+                 csv << format_decision_row(f.timestamp_ms, i, d) << '\n';
+               });
   csv.flush();
   if (!csv) {
     err << "tofpilot decide: error: "

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tof_csv.hpp"
+
 #include "tofpilot/onboard/avoidance_core.hpp"
 
 namespace tofpilot::onboard::cli {

@@ -25,10 +25,11 @@ void parse_three(std::string_view text, const std::string& name, std::size_t lin
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = text.find(',', start);
-    const std::string_view tok =
-        text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const std::string_view tok = text.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     if (field == 3) {
-      fail(name, line, "expected 3 comma-separated fields, found more in '" + std::string(text) + "'");
+      fail(name, line,
+           "expected 3 comma-separated fields, found more in '" + std::string(text) + "'");
     }
     std::int64_t value = 0;
     const auto [ptr, ec] = std::from_chars(tok.data(), tok.data() + tok.size(), value);
@@ -41,8 +42,9 @@ void parse_three(std::string_view text, const std::string& name, std::size_t lin
     start = comma + 1;
   }
   if (field != 3) {
-    fail(name, line, "expected 3 comma-separated fields, found " + std::to_string(field) +
-                         " in '" + std::string(text) + "'");
+    fail(name, line,
+         "expected 3 comma-separated fields, found " + std::to_string(field) + " in '" +
+             std::string(text) + "'");
   }
 }
 
@@ -75,8 +77,9 @@ std::vector<TofRecordFrame> parse_tof_csv(const std::string& text, const std::st
     const std::size_t slot = (line - 1) % kLinesPerFrame;
     if (slot == 0) {
       if (v[1] != 0 || v[2] != 0 || v[0] < 0) {
-        fail(name, line, "expected a frame header '<timestamp_ms>,0,0', found '" +
-                             std::string(row) + "' (frames are 65-line blocks)");
+        fail(name, line,
+             "expected a frame header '<timestamp_ms>,0,0', found '" + std::string(row) +
+                 "' (frames are 65-line blocks)");
       }
       current = TofRecordFrame{};
       current.timestamp_ms = v[0];
@@ -87,16 +90,19 @@ std::vector<TofRecordFrame> parse_tof_csv(const std::string& text, const std::st
     const std::size_t zone = slot - 1;
     if (v[0] < std::numeric_limits<std::int16_t>::min() ||
         v[0] > std::numeric_limits<std::int16_t>::max()) {
-      fail(name, line, "distance " + std::to_string(v[0]) + " mm of zone " +
-                           std::to_string(zone) + " is outside int16");
+      fail(name, line,
+           "distance " + std::to_string(v[0]) + " mm of zone " + std::to_string(zone) +
+               " is outside int16");
     }
     if (v[1] < 0 || v[1] > 255) {
-      fail(name, line, "nb_target " + std::to_string(v[1]) + " of zone " + std::to_string(zone) +
-                           " is outside 0..255");
+      fail(name, line,
+           "nb_target " + std::to_string(v[1]) + " of zone " + std::to_string(zone) +
+               " is outside 0..255");
     }
     if (v[2] < 0 || v[2] > 255) {
-      fail(name, line, "status " + std::to_string(v[2]) + " of zone " + std::to_string(zone) +
-                           " is outside 0..255");
+      fail(name, line,
+           "status " + std::to_string(v[2]) + " of zone " + std::to_string(zone) +
+               " is outside 0..255");
     }
     current.frame.distance_mm[zone] = static_cast<std::int16_t>(v[0]);
     current.frame.nb_target[zone] = static_cast<std::uint8_t>(v[1]);
@@ -104,9 +110,9 @@ std::vector<TofRecordFrame> parse_tof_csv(const std::string& text, const std::st
     if (zone + 1 == kZonesPerFrame) frames.push_back(current);
   }
   if (line % kLinesPerFrame != 0) {
-    fail(name, line, "truncated frame: the frame starting at line " +
-                         std::to_string(current.header_line) + " has " +
-                         std::to_string(line % kLinesPerFrame - 1) + " of 64 zone lines");
+    fail(name, line,
+         "truncated frame: the frame starting at line " + std::to_string(current.header_line) +
+             " has " + std::to_string(line % kLinesPerFrame - 1) + " of 64 zone lines");
   }
   if (frames.empty()) fail(name, 0, "no frames (empty file)");
   return frames;

@@ -2,16 +2,17 @@
 // Host cost of the per-frame path over every dataset frame, against the plain reference
 // extractor (tests/testing/reference_features) run in the same process as the baseline.
 // Prints "ratio ..." lines after the table.
-#include <benchmark/benchmark.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
 
+#include <benchmark/benchmark.h>
+
 #include "testing/reference_features.hpp"
 #include "tof_csv.hpp"
+
 #include "tofpilot/onboard/avoidance_core.hpp"
 
 namespace {
@@ -128,9 +129,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const auto a = ns_per_frame_.find(ours);
       const auto b = ns_per_frame_.find(base);
       if (a == ns_per_frame_.end() || b == ns_per_frame_.end() || a->second <= 0) return;
-      std::printf("ratio %s: %.1f ns/frame vs %s %.1f ns/frame = %.2fx faster (%zu frames)\n",
-                  ours, a->second, base, b->second, b->second / a->second,
-                  dataset().frames.size());
+      std::printf("ratio %s: %.1f ns/frame vs %s %.1f ns/frame = %.2fx faster (%zu frames)\n", ours,
+                  a->second, base, b->second, b->second / a->second, dataset().frames.size());
     };
     ratio("BM_CoreStep", "BM_ReferenceCoreStep");
     ratio("BM_ExtractFeatures", "BM_ReferenceExtractFeatures");

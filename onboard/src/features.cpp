@@ -37,7 +37,8 @@ inline std::uint32_t occupied_nibble(const DepthFrame& f, unsigned first,
   const std::uint32_t far = ((far01 & 0x80008000u) >> 1) | (far23 & 0x80008000u);
   // Both multiplications gather four flags into bits 28..31 as (z0, z2, z1, z3); their
   // partial products never collide, so there are no carries:
-  //   valid bits 7, 23, 15, 31 times 2^21 + 2^6 + 2^15 + 1;  far bits 14, 15, 30, 31 times 2^14 + 1.
+  //   valid bits 7, 23, 15, 31 times 2^21 + 2^6 + 2^15 + 1;  far bits 14, 15, 30, 31 times 2^14
+  //   + 1.
   return ((valid * 0x00208041u) & ~(far * 0x00004001u)) >> 28;
 }
 
@@ -73,7 +74,8 @@ struct GrowMasks {
 };
 
 [[gnu::always_inline]] inline GrowMasks grow_masks(ZoneMask within) noexcept {
-  return {within, {within.lo & kNotCol0, within.hi & kNotCol0},
+  return {within,
+          {within.lo & kNotCol0, within.hi & kNotCol0},
           {within.lo & kNotCol7, within.hi & kNotCol7}};
 }
 
@@ -144,7 +146,7 @@ inline bool has_two_bits(ZoneMask m) noexcept {
 // Smallest distance of the zones in `bits` (bit j = dist[j]), or `best` if that is smaller.
 // Walks the bit-reversed mask with clz, so each zone costs clz, load, min and clear only.
 [[gnu::always_inline]] inline std::uint32_t min_in(std::uint32_t bits, const std::int16_t* dist,
-                            std::uint32_t best) noexcept {
+                                                   std::uint32_t best) noexcept {
   for (std::uint32_t rev = detail::reverse_bits(bits); rev != 0;) {
     const auto zone = static_cast<unsigned>(__builtin_clz(rev));
     const auto d = static_cast<std::uint32_t>(dist[zone]);
@@ -199,8 +201,8 @@ namespace {
 // Box, zone count and mean position of a non-empty island (no distances).
 ZoneGroup describe_shape(ZoneMask group) noexcept {
   ZoneGroup g{};
-  std::uint32_t counts = 0;     // low byte: zones, high byte: sum of columns
-  std::uint32_t row_sum = 0;    // low byte: sum of rows (<= 8 * 28 = 224)
+  std::uint32_t counts = 0;   // low byte: zones, high byte: sum of columns
+  std::uint32_t row_sum = 0;  // low byte: sum of rows (<= 8 * 28 = 224)
   std::uint32_t col_bits = 0;
 #pragma GCC unroll 8
   for (unsigned r = 0; r < 8; ++r) {
@@ -211,10 +213,10 @@ ZoneGroup describe_shape(ZoneMask group) noexcept {
     col_bits |= row;
   }
   const std::uint32_t zones = counts & 0xFFu;
-  g.top_row = static_cast<std::uint8_t>(
-      group.lo != 0 ? lowest_bit(group.lo) / 8 : 4 + lowest_bit(group.hi) / 8);
-  g.bottom_row = static_cast<std::uint8_t>(
-      group.hi != 0 ? 4 + highest_bit(group.hi) / 8 : highest_bit(group.lo) / 8);
+  g.top_row = static_cast<std::uint8_t>(group.lo != 0 ? lowest_bit(group.lo) / 8
+                                                      : 4 + lowest_bit(group.hi) / 8);
+  g.bottom_row = static_cast<std::uint8_t>(group.hi != 0 ? 4 + highest_bit(group.hi) / 8
+                                                         : highest_bit(group.lo) / 8);
   g.left_col = static_cast<std::uint8_t>(lowest_bit(col_bits));
   g.right_col = static_cast<std::uint8_t>(highest_bit(col_bits));
   g.mean_row = static_cast<float>(row_sum) / static_cast<float>(zones);

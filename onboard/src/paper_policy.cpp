@@ -75,7 +75,8 @@ void DeadEndHandler::reset() noexcept {
   hard_left_ = static_cast<std::uint8_t>(hard_left_ - (old > 0) + (cls > 0));
   hard_[write_index_] = cls;
   history_[write_index_] = turn_raw;
-  write_index_ = static_cast<std::uint8_t>(write_index_ + 1 == kHistoryLength ? 0 : write_index_ + 1);
+  write_index_ =
+      static_cast<std::uint8_t>(write_index_ + 1 == kHistoryLength ? 0 : write_index_ + 1);
   return out;
 }
 

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 // The per-frame path must not touch the heap: counted over every dataset frame and over
 // synthetic worst cases (full frame, checkerboard, 4x4).
-#include <gtest/gtest.h>
-
 #include <cstdlib>
 #include <filesystem>
 
+#include <gtest/gtest.h>
+
 #include "testing/alloc_counter.hpp"
 #include "tof_csv.hpp"
+
 #include "tofpilot/onboard/avoidance_core.hpp"
 #include "tofpilot/onboard/supervisor.hpp"
 
@@ -53,7 +54,8 @@ TEST(CoreNoAllocTest, StepDoesNotAllocateOnSyntheticWorstCases) {
 }
 
 TEST(CoreNoAllocTest, StepDoesNotAllocateOnAnyDatasetFrame) {
-  const std::filesystem::path root = std::filesystem::path(TOFPILOT_SHARED_DIR) / "datasets/matrix_tof";
+  const std::filesystem::path root =
+      std::filesystem::path(TOFPILOT_SHARED_DIR) / "datasets/matrix_tof";
   ASSERT_TRUE(std::filesystem::is_directory(root)) << root;
   std::size_t frames = 0;
   AvoidanceCore core;

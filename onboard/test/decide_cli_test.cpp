@@ -1,7 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
 // `tofpilot decide` as a user runs it: exit codes, messages, files.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -9,6 +7,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace {
 

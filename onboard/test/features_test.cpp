@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tofpilot/onboard/features.hpp"
 
-#include <gtest/gtest.h>
-
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "testing/reference_features.hpp"
 
@@ -26,18 +26,18 @@ DepthFrame frame_from(const char* rows[8], std::int16_t distance_mm = 1000) {
 TEST(OccupancyTest, OnlyOneTargetWithStatusFiveOrNineWithinRangeIsOccupied) {
   // GIVEN one zone per validity case
   DepthFrame f = DepthFrame::all_invalid();
-  f.set_zone(0, 0, 500, 5, 1);    // valid
-  f.set_zone(0, 1, 500, 9, 1);    // valid, large pulse
-  f.set_zone(0, 2, 500, 6, 1);    // status 6 is not valid
-  f.set_zone(0, 3, 500, 10, 1);   // nor 10
-  f.set_zone(0, 4, 500, 5, 0);    // no target
-  f.set_zone(0, 5, 500, 5, 2);    // two targets
-  f.set_zone(0, 6, 2000, 5, 1);   // boundary, inclusive
-  f.set_zone(0, 7, 2001, 5, 1);   // just beyond
-  f.set_zone(1, 0, 0, 5, 1);      // 0 mm exists in the data and is occupied
-  f.set_zone(1, 1, -1, 5, 1);     // negative: physically impossible, treated as invalid
-  f.set_zone(1, 2, 13, 1, 1);     // status 1 and 13 differ from 5/9 in exactly the bits
-  f.set_zone(1, 3, 13, 13, 1);    //   the word-parallel test looks at
+  f.set_zone(0, 0, 500, 5, 1);   // valid
+  f.set_zone(0, 1, 500, 9, 1);   // valid, large pulse
+  f.set_zone(0, 2, 500, 6, 1);   // status 6 is not valid
+  f.set_zone(0, 3, 500, 10, 1);  // nor 10
+  f.set_zone(0, 4, 500, 5, 0);   // no target
+  f.set_zone(0, 5, 500, 5, 2);   // two targets
+  f.set_zone(0, 6, 2000, 5, 1);  // boundary, inclusive
+  f.set_zone(0, 7, 2001, 5, 1);  // just beyond
+  f.set_zone(1, 0, 0, 5, 1);     // 0 mm exists in the data and is occupied
+  f.set_zone(1, 1, -1, 5, 1);    // negative: physically impossible, treated as invalid
+  f.set_zone(1, 2, 13, 1, 1);    // status 1 and 13 differ from 5/9 in exactly the bits
+  f.set_zone(1, 3, 13, 13, 1);   //   the word-parallel test looks at
   f.set_zone(1, 4, -32768, 5, 1);
   f.set_zone(1, 5, 32767, 5, 1);
   // WHEN the occupancy mask is computed
@@ -258,8 +258,8 @@ TEST(ExtractFeaturesTest, MatchesTheReferenceOnHundredThousandRandomFrames) {
     for (std::size_t z = 0; z < f.zone_count(); ++z) {
       if (pct(rng) < density) {
         f.set_zone(z / f.width(), z % f.width(), static_cast<std::int16_t>(near_mm(rng)),
-                   pct(rng) < 80 ? (pct(rng) < 50 ? 5 : 9) : static_cast<std::uint8_t>(byte(rng)),
-                   pct(rng) < 95 ? 1 : static_cast<std::uint8_t>(pct(rng) % 3));
+                   static_cast<std::uint8_t>(pct(rng) < 80 ? (pct(rng) < 50 ? 5 : 9) : byte(rng)),
+                   static_cast<std::uint8_t>(pct(rng) < 95 ? 1 : pct(rng) % 3));
       } else if (pct(rng) < 20) {
         f.distance_mm[z] = static_cast<std::int16_t>(any_mm(rng));  // junk under "no target"
       }

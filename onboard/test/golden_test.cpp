@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The core against the original firmware's output on every recorded frame
 // (../shared/datasets/matrix_tof_golden, compared as paper_policy.md section 13 says).
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +8,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "decide.hpp"
 #include "tof_csv.hpp"
@@ -126,9 +126,7 @@ TEST_P(GoldenTest, EveryFrameMatchesTheOriginalFirmware) {
   RecordProperty("byte_identical", static_cast<int>(identical));
 }
 
-std::string record_name(const ::testing::TestParamInfo<Record>& info) {
-  return info.param.name;
-}
+std::string record_name(const ::testing::TestParamInfo<Record>& info) { return info.param.name; }
 
 INSTANTIATE_TEST_SUITE_P(AllRecords, GoldenTest, ::testing::ValuesIn(all_records()), record_name);
 

@@ -1,15 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tofpilot/onboard/paper_policy.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 namespace tofpilot::onboard {
 namespace {
 
-ZoneGroup group(int d, int top, int bottom, int left, int right, float mean_row,
-                float mean_col) {
+ZoneGroup group(int d, int top, int bottom, int left, int right, float mean_row, float mean_col) {
   ZoneGroup g;
   g.min_distance_mm = static_cast<std::int16_t>(d);
   g.pixel_count = 4;
@@ -36,8 +35,8 @@ FrameFeatures with_target(const ZoneGroup& g) {
 const PaperPolicy kPolicy{};
 
 TEST(PaperPolicyTest, FearBacksOffAtOrBelowFearDistanceInAnyZone) {
-  for (const ZoneGroup& g : {centre(150), group(0, 0, 0, 0, 1, 0.0f, 0.5f),
-                             group(100, 6, 7, 0, 7, 6.5f, 3.5f)}) {
+  for (const ZoneGroup& g :
+       {centre(150), group(0, 0, 0, 0, 1, 0.0f, 0.5f), group(100, 6, 7, 0, 7, 6.5f, 3.5f)}) {
     const PolicyCommand c = kPolicy.decide_stateless(g);
     EXPECT_EQ(c.branch, Branch::kFear);
     EXPECT_FLOAT_EQ(c.vx, -0.2f);
@@ -63,8 +62,7 @@ TEST(PaperPolicyTest, CeilingGroupBelowSixtyCentimetresDescends) {
   EXPECT_EQ(c.branch, Branch::kCeiling);
   EXPECT_FLOAT_EQ(c.vz, -0.5f);
   EXPECT_EQ(c.vx, 0.0f);
-  EXPECT_NE(kPolicy.decide_stateless(group(600, 0, 2, 0, 7, 1.0f, 3.5f)).branch,
-            Branch::kCeiling);
+  EXPECT_NE(kPolicy.decide_stateless(group(600, 0, 2, 0, 7, 1.0f, 3.5f)).branch, Branch::kCeiling);
 }
 
 TEST(PaperPolicyTest, DangerZoneBandsHaveTheFirmwareSlopes) {

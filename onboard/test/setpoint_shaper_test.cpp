@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tofpilot/onboard/setpoint_shaper.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 namespace tofpilot::onboard {
 namespace {

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tofpilot/onboard/supervisor.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 namespace tofpilot::onboard {
 namespace {
@@ -20,7 +20,7 @@ TEST(SupervisorTest, LandsWhenTheFlightTimerRunsOutFromTheFirstFrame) {
   AvoidanceParams p;
   p.flight_time_limit_ms = 10000;
   Supervisor s(p);
-  EXPECT_EQ(s.update(5000, 4.0f, true, false), SupervisorAction::kFly);   // timer starts here
+  EXPECT_EQ(s.update(5000, 4.0f, true, false), SupervisorAction::kFly);  // timer starts here
   EXPECT_EQ(s.update(14999, 4.0f, true, false), SupervisorAction::kFly);
   EXPECT_EQ(s.update(15000, 4.0f, true, false), SupervisorAction::kLand);
   EXPECT_EQ(s.land_reason(), LandReason::kFlightTimer);
@@ -60,7 +60,7 @@ TEST(SupervisorTest, TimerSurvivesMillisecondWrapAround) {
   p.flight_time_limit_ms = 1000;
   Supervisor s(p);
   EXPECT_EQ(s.update(0xFFFFFF00u, 4.0f, true, false), SupervisorAction::kFly);
-  EXPECT_EQ(s.update(0x00000100u, 4.0f, true, false), SupervisorAction::kFly);  // 512 ms later
+  EXPECT_EQ(s.update(0x00000100u, 4.0f, true, false), SupervisorAction::kFly);   // 512 ms later
   EXPECT_EQ(s.update(0x000002E8u, 4.0f, true, false), SupervisorAction::kLand);  // 1000 ms
 }
 

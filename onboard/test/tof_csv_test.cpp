@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tof_csv.hpp"
 
-#include <gtest/gtest.h>
-
 #include <string>
+
+#include <gtest/gtest.h>
 
 namespace tofpilot::onboard::cli {
 namespace {

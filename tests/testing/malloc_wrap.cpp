@@ -23,4 +23,3 @@ void* __wrap_realloc(void* p, std::size_t size) {
   return __real_realloc(p, size);
 }
 }
-

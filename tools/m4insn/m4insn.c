@@ -24,36 +24,36 @@
 typedef uint64_t qemu_plugin_id_t;
 struct qemu_plugin_tb;
 struct qemu_plugin_insn;
-typedef void (*m4insn_exec_cb_t)(unsigned int vcpu_index, void *userdata);
+typedef void (*m4insn_exec_cb_t)(unsigned int vcpu_index, void* userdata);
 
 /* QEMU 7.2, include/qemu/qemu-plugin.h (API v1): the subset used here. */
 void qemu_plugin_register_vcpu_tb_trans_cb(qemu_plugin_id_t id,
-                                           void (*cb)(qemu_plugin_id_t, struct qemu_plugin_tb *));
-void qemu_plugin_register_vcpu_tb_exec_inline(struct qemu_plugin_tb *tb, int op /* 0: ADD_U64 */,
-                                              void *ptr, uint64_t imm);
-void qemu_plugin_register_vcpu_insn_exec_cb(struct qemu_plugin_insn *insn, m4insn_exec_cb_t cb,
+                                           void (*cb)(qemu_plugin_id_t, struct qemu_plugin_tb*));
+void qemu_plugin_register_vcpu_tb_exec_inline(struct qemu_plugin_tb* tb, int op /* 0: ADD_U64 */,
+                                              void* ptr, uint64_t imm);
+void qemu_plugin_register_vcpu_insn_exec_cb(struct qemu_plugin_insn* insn, m4insn_exec_cb_t cb,
                                             int flags /* 0: QEMU_PLUGIN_CB_NO_REGS */,
-                                            void *userdata);
-void qemu_plugin_register_atexit_cb(qemu_plugin_id_t id, void (*cb)(qemu_plugin_id_t, void *),
-                                    void *userdata);
-size_t qemu_plugin_tb_n_insns(const struct qemu_plugin_tb *tb);
-struct qemu_plugin_insn *qemu_plugin_tb_get_insn(const struct qemu_plugin_tb *tb, size_t idx);
-uint64_t qemu_plugin_insn_vaddr(const struct qemu_plugin_insn *insn);
+                                            void* userdata);
+void qemu_plugin_register_atexit_cb(qemu_plugin_id_t id, void (*cb)(qemu_plugin_id_t, void*),
+                                    void* userdata);
+size_t qemu_plugin_tb_n_insns(const struct qemu_plugin_tb* tb);
+struct qemu_plugin_insn* qemu_plugin_tb_get_insn(const struct qemu_plugin_tb* tb, size_t idx);
+uint64_t qemu_plugin_insn_vaddr(const struct qemu_plugin_insn* insn);
 
 __attribute__((visibility("default"))) int qemu_plugin_version = 1;
 
-static uint64_t g_insns;           /* instructions executed so far (per-TB inline add) */
+static uint64_t g_insns; /* instructions executed so far (per-TB inline add) */
 static uint64_t g_begin_addr = ~0ull;
 static uint64_t g_end_addr = ~0ull;
-static uint64_t g_start;           /* g_insns at the last `begin` */
-static int g_open;                 /* inside a region */
-static uint64_t g_unmatched;       /* `end` without `begin`, or `begin` twice */
-static uint64_t *g_deltas;         /* every region's count */
+static uint64_t g_start;     /* g_insns at the last `begin` */
+static int g_open;           /* inside a region */
+static uint64_t g_unmatched; /* `end` without `begin`, or `begin` twice */
+static uint64_t* g_deltas;   /* every region's count */
 static size_t g_count, g_capacity;
 static int g_oom;
-static char *g_out_path; /* copied: QEMU may free argv after install */
+static char* g_out_path; /* copied: QEMU may free argv after install */
 
-static void on_begin(unsigned int vcpu, void *udata) {
+static void on_begin(unsigned int vcpu, void* udata) {
   (void)vcpu;
   (void)udata;
   if (g_open) ++g_unmatched;
@@ -61,7 +61,7 @@ static void on_begin(unsigned int vcpu, void *udata) {
   g_start = g_insns;
 }
 
-static void on_end(unsigned int vcpu, void *udata) {
+static void on_end(unsigned int vcpu, void* udata) {
   (void)vcpu;
   (void)udata;
   if (!g_open) {
@@ -71,7 +71,7 @@ static void on_end(unsigned int vcpu, void *udata) {
   g_open = 0;
   if (g_count == g_capacity) {
     size_t cap = g_capacity ? 2 * g_capacity : 65536;
-    uint64_t *p = realloc(g_deltas, cap * sizeof *p);
+    uint64_t* p = realloc(g_deltas, cap * sizeof *p);
     if (!p) {
       g_oom = 1;
       return;
@@ -82,36 +82,36 @@ static void on_end(unsigned int vcpu, void *udata) {
   g_deltas[g_count++] = g_insns - g_start;
 }
 
-static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb *tb) {
+static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb* tb) {
   (void)id;
   size_t n = qemu_plugin_tb_n_insns(tb);
   qemu_plugin_register_vcpu_tb_exec_inline(tb, 0, &g_insns, n);
   for (size_t i = 0; i < n; ++i) {
-    struct qemu_plugin_insn *insn = qemu_plugin_tb_get_insn(tb, i);
+    struct qemu_plugin_insn* insn = qemu_plugin_tb_get_insn(tb, i);
     uint64_t a = qemu_plugin_insn_vaddr(insn);
     if (a == g_begin_addr) qemu_plugin_register_vcpu_insn_exec_cb(insn, on_begin, 0, NULL);
     if (a == g_end_addr) qemu_plugin_register_vcpu_insn_exec_cb(insn, on_end, 0, NULL);
   }
 }
 
-static int cmp_u64(const void *a, const void *b) {
-  uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+static int cmp_u64(const void* a, const void* b) {
+  uint64_t x = *(const uint64_t*)a, y = *(const uint64_t*)b;
   return (x > y) - (x < y);
 }
 
 /* Nearest rank: the smallest value with at least p % of the values at or below it. */
-static uint64_t percentile(const uint64_t *sorted, size_t n, unsigned p) {
+static uint64_t percentile(const uint64_t* sorted, size_t n, unsigned p) {
   if (n == 0) return 0;
   size_t rank = (n * p + 99) / 100;
   if (rank == 0) rank = 1;
   return sorted[rank - 1];
 }
 
-static void on_exit_cb(qemu_plugin_id_t id, void *udata) {
+static void on_exit_cb(qemu_plugin_id_t id, void* udata) {
   (void)id;
   (void)udata;
   if (g_out_path) {
-    FILE *f = fopen(g_out_path, "w");
+    FILE* f = fopen(g_out_path, "w");
     if (!f) {
       fprintf(stderr, "m4insn: error: cannot write %s\n", g_out_path);
     } else {
@@ -140,8 +140,8 @@ static void on_exit_cb(qemu_plugin_id_t id, void *udata) {
 }
 
 __attribute__((visibility("default"))) int qemu_plugin_install(qemu_plugin_id_t id,
-                                                               const void *info, int argc,
-                                                               char **argv) {
+                                                               const void* info, int argc,
+                                                               char** argv) {
   (void)info;
   for (int i = 0; i < argc; ++i) {
     if (!strncmp(argv[i], "begin=", 6)) {

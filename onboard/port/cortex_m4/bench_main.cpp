@@ -10,6 +10,7 @@
 
 #include "bench_record.hpp"
 #include "semihost.h"
+
 #include "tofpilot/onboard/avoidance_core.hpp"
 
 namespace m4 = tofpilot::onboard::m4bench;
@@ -22,9 +23,7 @@ using tofpilot::onboard::FrameDecision;
 extern "C" __attribute__((noipa, used)) void m4_mark_begin(void) {
   __asm volatile("" ::: "memory");
 }
-extern "C" __attribute__((noipa, used)) void m4_mark_end(void) {
-  __asm volatile("" ::: "memory");
-}
+extern "C" __attribute__((noipa, used)) void m4_mark_end(void) { __asm volatile("" ::: "memory"); }
 
 namespace {
 
@@ -49,9 +48,7 @@ std::array<std::uint8_t, kChunkFrames * m4::kFrameBytes> g_in;
 std::array<std::uint8_t, kChunkFrames * m4::kDecisionBytes> g_out;
 
 bool read_exact(int fd, void* buf, std::size_t len) { return sh_read(fd, buf, len) == 0; }
-bool write_exact(int fd, const void* buf, std::size_t len) {
-  return sh_write(fd, buf, len) == 0;
-}
+bool write_exact(int fd, const void* buf, std::size_t len) { return sh_write(fd, buf, len) == 0; }
 
 // "<label><n>" appended to `p`; returns the new end. No printf: newlib's pulls in malloc.
 char* append(char* p, const char* label, std::uint32_t n) {

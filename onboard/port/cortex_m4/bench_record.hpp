@@ -38,14 +38,27 @@ inline constexpr std::size_t kDecisionRecordHeaderBytes = 4;
 inline constexpr std::size_t kFrameBytes = kMaxZones * 2 + kMaxZones + kMaxZones;  // 256
 
 /// One word per field of FrameDecision, in this order.
-inline constexpr std::array<const char*, 21> kDecisionWordNames{
-    "features.group_count",    "features.has_target",        "features.target_index",
-    "target.min_distance_mm",  "target.pixel_count",         "target.top_row",
-    "target.bottom_row",       "target.left_col",            "target.right_col",
-    "target.mean_row",         "target.mean_col",            "command.vx",
-    "command.vz",              "command.turn_raw",           "command.turn_out",
-    "command.branch",          "command.dead_end",           "setpoint.vx_mps",
-    "setpoint.vy_mps",         "setpoint.z_m",               "setpoint.yaw_rate_dps"};
+inline constexpr std::array<const char*, 21> kDecisionWordNames{"features.group_count",
+                                                                "features.has_target",
+                                                                "features.target_index",
+                                                                "target.min_distance_mm",
+                                                                "target.pixel_count",
+                                                                "target.top_row",
+                                                                "target.bottom_row",
+                                                                "target.left_col",
+                                                                "target.right_col",
+                                                                "target.mean_row",
+                                                                "target.mean_col",
+                                                                "command.vx",
+                                                                "command.vz",
+                                                                "command.turn_raw",
+                                                                "command.turn_out",
+                                                                "command.branch",
+                                                                "command.dead_end",
+                                                                "setpoint.vx_mps",
+                                                                "setpoint.vy_mps",
+                                                                "setpoint.z_m",
+                                                                "setpoint.yaw_rate_dps"};
 inline constexpr std::size_t kDecisionWords = kDecisionWordNames.size();
 inline constexpr std::size_t kDecisionBytes = kDecisionWords * 4;
 

@@ -13,28 +13,28 @@ enum {
 };
 #define ADP_STOPPED_APPLICATION_EXIT 0x20026u
 
-static inline uintptr_t sh_call(uintptr_t op, const void *arg) {
+static inline uintptr_t sh_call(uintptr_t op, const void* arg) {
   register uintptr_t r0 __asm("r0") = op;
-  register const void *r1 __asm("r1") = arg;
+  register const void* r1 __asm("r1") = arg;
   __asm volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
   return r0;
 }
 
-void sh_write0(const char *text) { (void)sh_call(SYS_WRITE0, text); }
+void sh_write0(const char* text) { (void)sh_call(SYS_WRITE0, text); }
 
-int sh_open(const char *name, int mode) {
+int sh_open(const char* name, int mode) {
   size_t len = 0;
   while (name[len] != '\0') ++len;
   const uintptr_t block[3] = {(uintptr_t)name, (uintptr_t)mode, (uintptr_t)len};
   return (int)sh_call(SYS_OPEN, block);
 }
 
-size_t sh_read(int handle, void *buf, size_t len) {
+size_t sh_read(int handle, void* buf, size_t len) {
   const uintptr_t block[3] = {(uintptr_t)handle, (uintptr_t)buf, (uintptr_t)len};
   return (size_t)sh_call(SYS_READ, block);
 }
 
-size_t sh_write(int handle, const void *buf, size_t len) {
+size_t sh_write(int handle, const void* buf, size_t len) {
   const uintptr_t block[3] = {(uintptr_t)handle, (uintptr_t)buf, (uintptr_t)len};
   return (size_t)sh_call(SYS_WRITE, block);
 }

@@ -15,12 +15,12 @@ extern "C" {
 enum { SH_MODE_RB = 1, SH_MODE_WB = 5 };
 
 /* Prints a NUL-terminated string on the host console (SYS_WRITE0). */
-void sh_write0(const char *text);
+void sh_write0(const char* text);
 /* SYS_OPEN: returns a handle >= 0, or -1. */
-int sh_open(const char *name, int mode);
+int sh_open(const char* name, int mode);
 /* SYS_READ / SYS_WRITE: return the number of bytes NOT transferred (0 = all of them). */
-size_t sh_read(int handle, void *buf, size_t len);
-size_t sh_write(int handle, const void *buf, size_t len);
+size_t sh_read(int handle, void* buf, size_t len);
+size_t sh_write(int handle, const void* buf, size_t len);
 /* SYS_CLOSE: 0 on success. */
 int sh_close(int handle);
 /* SYS_EXIT_EXTENDED (ADP_Stopped_ApplicationExit): QEMU exits with status `code`. */

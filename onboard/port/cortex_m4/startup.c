@@ -20,12 +20,12 @@ void Default_Handler(void);
 void Default_Handler(void) { sh_exit(M4_EXIT_FAULT); }
 
 __attribute__((noreturn)) void Reset_Handler(void) {
-  const uint32_t *src = &_sidata;
-  uint32_t *dst = &_sdata;
+  const uint32_t* src = &_sidata;
+  uint32_t* dst = &_sdata;
   while (dst < &_edata) *dst++ = *src++;
   for (dst = &_sbss; dst < &_ebss;) *dst++ = 0;
   /* CPACR: full access to CP10/CP11 (the FPU) before any float instruction runs. */
-  *(volatile uint32_t *)0xE000ED88u |= (0xFu << 20);
+  *(volatile uint32_t*)0xE000ED88u |= (0xFu << 20);
   __asm volatile("dsb\n\tisb" ::: "memory");
   for (void (**f)(void) = __init_array_start; f < __init_array_end; ++f) (*f)();
   sh_exit(main());

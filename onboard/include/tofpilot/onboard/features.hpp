@@ -57,10 +57,10 @@ struct GroupSet {
 
 /// What feature extraction tells the policy about one frame.
 struct FrameFeatures {
-  std::uint8_t group_count = 0;  ///< all islands incl. 1-zone ones, uncapped
-  bool has_target = false;       ///< a stored island with >= min_group_pixels was found
-  std::uint8_t target_index = 0; ///< its raster-order index
-  ZoneGroup target{};            ///< valid when has_target
+  std::uint8_t group_count = 0;   ///< all islands incl. 1-zone ones, uncapped
+  bool has_target = false;        ///< a stored island with >= min_group_pixels was found
+  std::uint8_t target_index = 0;  ///< its raster-order index
+  ZoneGroup target{};             ///< valid when has_target
 };
 
 /// Stage 1: validity (nb_target == 1, status 5 or 9, distance >= 0) and occupancy
@@ -76,8 +76,7 @@ void label_groups(ZoneMask occupied, std::uint8_t cap, GroupSet* out) noexcept;
 [[nodiscard]] ZoneGroup describe_group(ZoneMask group, const DepthFrame& frame) noexcept;
 
 /// Smallest valid distance in `group` (INT16_MAX for an empty group).
-[[nodiscard]] std::int16_t group_min_distance_mm(ZoneMask group,
-                                                 const DepthFrame& frame) noexcept;
+[[nodiscard]] std::int16_t group_min_distance_mm(ZoneMask group, const DepthFrame& frame) noexcept;
 
 /// Expands a 4x4 frame to 8x8, each zone filling a 2x2 block; 8x8 frames are copied.
 [[nodiscard]] DepthFrame to_8x8(const DepthFrame& frame) noexcept;

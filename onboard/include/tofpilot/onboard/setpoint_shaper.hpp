@@ -9,10 +9,10 @@ namespace tofpilot::onboard {
 /// One hover setpoint: body-frame velocity, absolute height, yaw rate. The content of a CRTP
 /// hover setpoint (vx, vy, yawrate, zDistance).
 struct Setpoint {
-  float vx_mps = 0.0f;         ///< body frame, forward positive
-  float vy_mps = 0.0f;         ///< body frame, left positive (the paper policy keeps 0)
-  float z_m = 0.0f;            ///< absolute height
-  float yaw_rate_dps = 0.0f;   ///< counter-clockwise (left) positive
+  float vx_mps = 0.0f;        ///< body frame, forward positive
+  float vy_mps = 0.0f;        ///< body frame, left positive (the paper policy keeps 0)
+  float z_m = 0.0f;           ///< absolute height
+  float yaw_rate_dps = 0.0f;  ///< counter-clockwise (left) positive
 };
 
 /// Turns normalised commands into setpoints: MAX_VX substitution, float32 height integration,
@@ -39,9 +39,9 @@ class SetpointShaper final {
   float height_step_s_;
   float default_height_m_;
   float relax_band_m_;
-  float relax_step_m_;   // relax speed x frame period
-  float accel_step_mps_; // max_accel x frame period
-  float decel_step_mps_; // max_decel x frame period
+  float relax_step_m_;    // relax speed x frame period
+  float accel_step_mps_;  // max_accel x frame period
+  float decel_step_mps_;  // max_decel x frame period
   float min_height_m_;
   float max_height_m_;
   float height_m_ = 0.0f;

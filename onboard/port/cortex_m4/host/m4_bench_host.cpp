@@ -33,6 +33,7 @@
 
 #include "bench_record.hpp"
 #include "tof_csv.hpp"
+
 #include "tofpilot/onboard/avoidance_core.hpp"
 
 namespace {
@@ -102,8 +103,7 @@ std::vector<std::uint8_t> read_file(const std::string& path) {
 void write_file(const std::string& path, const std::vector<std::uint8_t>& data) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw Failure("cannot create " + path);
-  out.write(reinterpret_cast<const char*>(data.data()),
-            static_cast<std::streamsize>(data.size()));
+  out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
   out.close();
   if (!out) throw Failure("cannot write " + path);
 }
@@ -136,10 +136,8 @@ int prepare(const std::string& frames_out, const std::string& expected_out,
     const auto record = tofpilot::onboard::cli::read_tof_csv(csv);
     RecordInfo info = describe_record(csv);
     info.frames = record.size();
-    const std::uint32_t width = record.empty() || record.front().frame.resolution ==
-                                                      Resolution::k8x8
-                                    ? 8u
-                                    : 4u;
+    const std::uint32_t width =
+        record.empty() || record.front().frame.resolution == Resolution::k8x8 ? 8u : 4u;
     append_u32(&frames, to_u32(record.size(), "frames"));
     append_u32(&frames, width);
     append_u32(&expected, to_u32(record.size(), "frames"));
@@ -155,8 +153,7 @@ int prepare(const std::string& frames_out, const std::string& expected_out,
       expected.insert(expected.end(), decision_bytes.begin(), decision_bytes.end());
     }
     total += record.size();
-    records << info.group << '\t' << info.name << '\t' << info.frames << '\t' << info.path
-            << '\n';
+    records << info.group << '\t' << info.name << '\t' << info.frames << '\t' << info.path << '\n';
   }
   const std::uint32_t n_records = to_u32(csvs.size(), "records");
   m4::put_file_header(frames.data(), m4::kFramesMagic, n_records, to_u32(total, "frames"));
@@ -259,7 +256,8 @@ void print_stats(const char* kind, const std::string& name, std::size_t records,
   std::sort(v.begin(), v.end());
   long double sum = 0;
   for (const auto x : v) sum += static_cast<long double>(x);
-  const double mean = v.empty() ? 0.0 : static_cast<double>(sum / static_cast<long double>(v.size()));
+  const double mean =
+      v.empty() ? 0.0 : static_cast<double>(sum / static_cast<long double>(v.size()));
   std::printf("m4 %s %-12s records=%zu frames=%zu mean=%.1f min=%" PRIu64 " p50=%" PRIu64
               " p99=%" PRIu64 " max=%" PRIu64 "\n",
               kind, name.c_str(), records, v.size(), mean, v.empty() ? 0 : v.front(),
@@ -314,16 +312,16 @@ int compare(const std::string& expected_path, const std::string& actual_path,
   if (!deltas_path.empty()) {
     const auto deltas = read_deltas(deltas_path);
     if (deltas.size() != frames) {
-      throw Failure(deltas_path + ": " + std::to_string(deltas.size()) +
-                    " counts for " + std::to_string(frames) + " frames");
+      throw Failure(deltas_path + ": " + std::to_string(deltas.size()) + " counts for " +
+                    std::to_string(frames) + " frames");
     }
     std::map<std::string, std::pair<std::size_t, std::vector<std::uint64_t>>> groups;
     std::vector<std::string> group_order;
     std::size_t at = 0;
     for (std::size_t r = 0; r < counts.size(); ++r) {
-      const std::vector<std::uint64_t> mine(deltas.begin() + static_cast<std::ptrdiff_t>(at),
-                                            deltas.begin() +
-                                                static_cast<std::ptrdiff_t>(at + counts[r]));
+      const std::vector<std::uint64_t> mine(
+          deltas.begin() + static_cast<std::ptrdiff_t>(at),
+          deltas.begin() + static_cast<std::ptrdiff_t>(at + counts[r]));
       at += counts[r];
       const std::string g = r < records.size() ? records[r].group : "all";
       auto [it, inserted] = groups.try_emplace(g);
