@@ -34,7 +34,7 @@ inline std::uint32_t occupied_nibble(const DepthFrame& f, unsigned first,
   const std::uint32_t d23 = load_word(&f.distance_mm[first + 2]);
   const std::uint32_t far01 = ((d01 | 0x80008000u) - near_limit) | d01;  // z0 @15, z1 @31
   const std::uint32_t far23 = ((d23 | 0x80008000u) - near_limit) | d23;  // z2 @15, z3 @31
-  const std::uint32_t far = ((far01 & 0x80008000u) >> 1) | (far23 & 0x80008000u);
+  const std::uint32_t far = (far23 & 0x80008000u) | ((far01 & 0x80008000u) >> 1);
   // Both multiplications gather four flags into bits 28..31 as (z0, z2, z1, z3); their
   // partial products never collide, so there are no carries:
   //   valid bits 7, 23, 15, 31 times 2^21 + 2^6 + 2^15 + 1;  far bits 14, 15, 30, 31 times 2^14

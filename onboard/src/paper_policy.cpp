@@ -43,7 +43,11 @@ const char* to_string(Branch branch) noexcept {
 }
 
 DeadEndHandler::DeadEndHandler(const AvoidanceParams& params) noexcept
-    : turn_max_(params.turn_max), turn_dead_end_(params.turn_dead_end), trigger_count_(0) {
+    : turn_max_(params.turn_max),
+      turn_dead_end_(params.turn_dead_end),
+      hard_right_below_(-params.turn_max + kHardTurnEpsilon),
+      hard_left_above_(params.turn_max - kHardTurnEpsilon),
+      trigger_count_(0) {
   // Smallest count of stored hard turns that reaches ratio x length (firmware: 0.8 x 5 = 4).
   const float needed = params.dead_end_ratio * static_cast<float>(kHistoryLength);
   while (trigger_count_ < kHistoryLength && static_cast<float>(trigger_count_) < needed) {
@@ -63,9 +67,9 @@ void DeadEndHandler::reset() noexcept {
 [[gnu::always_inline]] inline float DeadEndHandler::update_inline(float turn_raw,
                                                                   bool* fired) noexcept {
   // Only +-turn_max counts as hard (within 1e-4); +-0.7, 0 and -0 do not.
-  const std::int8_t cls = turn_raw < -turn_max_ + kHardTurnEpsilon  ? std::int8_t{-1}
-                          : turn_raw > turn_max_ - kHardTurnEpsilon ? std::int8_t{1}
-                                                                    : std::int8_t{0};
+  const std::int8_t cls = turn_raw < hard_right_below_  ? std::int8_t{-1}
+                          : turn_raw > hard_left_above_ ? std::int8_t{1}
+                                                        : std::int8_t{0};
   float out = turn_raw;
   *fired = cls != 0 && hard_right_ + hard_left_ >= trigger_count_;
   if (*fired) out = hard_right_ > hard_left_ ? -turn_dead_end_ : turn_dead_end_;  // tie: left

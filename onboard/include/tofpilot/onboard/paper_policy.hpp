@@ -59,6 +59,8 @@ class DeadEndHandler final {
 
   float turn_max_;
   float turn_dead_end_;
+  float hard_right_below_;  // -turn_max + 1e-4: a stored or current turn below is "hard right"
+  float hard_left_above_;   // turn_max - 1e-4
   std::uint8_t trigger_count_;
   std::array<float, kHistoryLength> history_{};
   // Hard-turn class of each slot (-1 right, +1 left, 0 other) and the running counts, so an
