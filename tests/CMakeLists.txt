@@ -21,8 +21,8 @@ set_tests_properties(onboard_header_allowlist PROPERTIES LABELS "onboard;lint")
 
 # The core cross-built for the Cortex-M4 and run under QEMU over every dataset frame: M4 outputs
 # must equal the host's bit for bit, and the instruction counts must stay under the gate.
-# TOFPILOT_M4_GATE_MEAN / _MAX hold the budget (issue target: mean 1000, max 2000).
-set(TOFPILOT_M4_GATE_MEAN 1100 CACHE STRING "m4-bench gate: mean instructions per frame")
+# TOFPILOT_M4_GATE_MEAN / _MAX hold the budget (issue #2: mean 1000, max 2000).
+set(TOFPILOT_M4_GATE_MEAN 1000 CACHE STRING "m4-bench gate: mean instructions per frame")
 set(TOFPILOT_M4_GATE_MAX 2000 CACHE STRING "m4-bench gate: max instructions per frame")
 add_test(NAME onboard_m4_bench_gate
          COMMAND ${CMAKE_SOURCE_DIR}/tools/m4-bench --max-mean ${TOFPILOT_M4_GATE_MEAN}
@@ -30,5 +30,16 @@ add_test(NAME onboard_m4_bench_gate
 set_tests_properties(onboard_m4_bench_gate PROPERTIES
   LABELS "onboard;m4"
   TIMEOUT 900
+  RUN_SERIAL TRUE
+  ENVIRONMENT "TOFPILOT_M4_BENCH_HOST=$<TARGET_FILE:tofpilot_m4_bench_host>")
+
+# The same bit-exact M4-vs-host check on synthetic edge cases the flights never contain (every
+# status byte, odd nb_target values, negative and boundary distances; tools/gen-synthetic-tof.py).
+add_test(NAME onboard_m4_synthetic_equivalence
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/m4-bench
+                 --frames ${CMAKE_SOURCE_DIR}/tests/data/synthetic_state_ToF.csv)
+set_tests_properties(onboard_m4_synthetic_equivalence PROPERTIES
+  LABELS "onboard;m4"
+  TIMEOUT 600
   RUN_SERIAL TRUE
   ENVIRONMENT "TOFPILOT_M4_BENCH_HOST=$<TARGET_FILE:tofpilot_m4_bench_host>")

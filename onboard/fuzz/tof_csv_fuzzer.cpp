@@ -9,6 +9,7 @@
 #include <string>
 
 #include "tof_csv.hpp"
+
 #include "tofpilot/onboard/avoidance_core.hpp"
 
 namespace {

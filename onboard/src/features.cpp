@@ -12,6 +12,82 @@ using detail::highest_bit;
 using detail::load_word;
 using detail::lowest_bit;
 
+#if defined(__ARM_FEATURE_SIMD32)
+// ---- Cortex-M4 path: DSP byte/halfword SIMD. Each asm block sets the GE flags and reads them
+// back (mrs APSR: GE[3:0] in bits 16..19) itself, so the compiler never has to track them.
+
+// Bits 16..19 (lane order) set <=> zone has nb_target == 1 and status 5 or 9; other bits junk.
+[[gnu::always_inline]] inline std::uint32_t valid_ge(std::uint32_t status4, std::uint32_t targets4,
+                                                     std::uint32_t ones,
+                                                     std::uint32_t zero) noexcept {
+  std::uint32_t x, y, ge;
+  __asm__(
+      "eor %[x], %[s], #0x05050505\n\t"  // valid statuses -> 0x00 / 0x0C
+      "eor %[y], %[x], #0x0C0C0C0C\n\t"  //               -> 0x0C / 0x00
+      "usub8 %[x], %[x], %[ones]\n\t"    // GE: x != 0
+      "sel %[x], %[y], %[zero]\n\t"      // 0 <=> x == 0 or y == 0
+      "eor %[y], %[n], %[ones]\n\t"      // 0 <=> nb_target == 1
+      "orr %[x], %[x], %[y]\n\t"
+      "usub8 %[x], %[zero], %[x]\n\t"  // GE: lane == 0
+      "mrs %[ge], APSR"
+      : [x] "=&r"(x), [y] "=&r"(y), [ge] "=r"(ge)
+      : [s] "r"(status4), [n] "r"(targets4), [ones] "r"(ones), [zero] "r"(zero)
+      : "cc");
+  return ge;
+}
+
+// Bits 16..19 (lane order) set <=> distance (as uint16, so negatives are far) <= limit.
+[[gnu::always_inline]] inline std::uint32_t near_ge(std::uint32_t d01, std::uint32_t d23,
+                                                    std::uint32_t limit_lanes) noexcept {
+  std::uint32_t even, odd, ge_even, ge_odd;
+  __asm__(
+      "pkhbt %[e], %[d01], %[d23], lsl #16\n\t"  // (d0, d2)
+      "pkhtb %[o], %[d23], %[d01], asr #16\n\t"  // (d1, d3)
+      "usub16 %[e], %[lim], %[e]\n\t"            // GE[1:0] = d0 <= limit, GE[3:2] = d2 <= limit
+      "mrs %[ge], APSR\n\t"
+      "usub16 %[o], %[lim], %[o]\n\t"  // GE[1:0] = d1 <= limit, GE[3:2] = d3 <= limit
+      "mrs %[go], APSR"
+      : [e] "=&r"(even), [o] "=&r"(odd), [ge] "=&r"(ge_even), [go] "=r"(ge_odd)
+      : [d01] "r"(d01), [d23] "r"(d23), [lim] "r"(limit_lanes)
+      : "cc");
+  return (ge_even & 0x50000u) | (ge_odd & 0xA0000u);  // zone 0, 1, 2, 3 -> bit 16, 17, 18, 19
+}
+
+// Occupancy of zones first..first+3 as bits 16..19.
+[[gnu::always_inline]] inline std::uint32_t occupied_nibble16(const DepthFrame& f, unsigned first,
+                                                              std::uint32_t limit_lanes,
+                                                              std::uint32_t ones,
+                                                              std::uint32_t zero) noexcept {
+  const std::uint32_t targets = load_word(&f.nb_target[first]);
+  // No target in any of the 4 zones: 34 % of the dataset's words; the rest fall through.
+  if (__builtin_expect(targets == 0, 0)) return 0;
+  const std::uint32_t valid = valid_ge(load_word(&f.status[first]), targets, ones, zero);
+  if (__builtin_expect((valid & 0xF0000u) == 0, 0)) return 0;
+  return valid & near_ge(load_word(&f.distance_mm[first]), load_word(&f.distance_mm[first + 2]),
+                         limit_lanes);
+}
+
+// Occupancy of the 32 zones starting at `first` (0 or 32): bit j = zone first + j.
+inline std::uint32_t occupancy_half(const DepthFrame& f, unsigned first,
+                                    std::uint32_t occupied_max_mm) noexcept {
+  const std::uint32_t limit_lanes =
+      (occupied_max_mm > 0x7FFFu ? 0x7FFFu : occupied_max_mm) * 0x00010001u;
+  // The SIMD constants in registers for all eight words (GCC would rebuild them per word).
+  std::uint32_t ones = 0x01010101u;
+  std::uint32_t zero = 0;
+  __asm__("" : "+r"(ones), "+r"(zero));
+  std::uint32_t bits = 0;
+#pragma GCC unroll 8
+  for (unsigned w = 0; w < 8; ++w) {
+    const std::uint32_t n = occupied_nibble16(f, first + 4 * w, limit_lanes, ones, zero);
+    bits |= w < 4 ? n >> (16 - 4 * w) : n << (4 * w - 16);
+  }
+  return bits;
+}
+
+#else
+// ---- Portable path (host): the same result with plain 32-bit arithmetic.
+
 // Occupancy of zones 4k..4k+3 as a nibble in the order (z0, z2, z1, z3), bit 0 first; see
 // unpermute_nibbles(). Conditions: nb_target == 1, status in {5, 9}, 0 <= distance <= limit.
 // Word-parallel, one byte lane per zone, with early exits for the common words without any
@@ -50,18 +126,15 @@ constexpr std::uint32_t unpermute_nibbles(std::uint32_t m) noexcept {
 
 // Occupancy of the 32 zones starting at `first` (0 or 32): bit j = zone first + j.
 inline std::uint32_t occupancy_half(const DepthFrame& f, unsigned first,
-                                    std::uint32_t near_limit) noexcept {
+                                    std::uint32_t occupied_max_mm) noexcept {
+  const std::uint32_t limit = occupied_max_mm > 0x7FFFu ? 0x7FFFu : occupied_max_mm;
+  const std::uint32_t near_limit = (limit + 1) * 0x00010001u;  // (limit + 1) in both lanes
   std::uint32_t bits = 0;
 #pragma GCC unroll 8
   for (unsigned k = 0; k < 8; ++k) bits |= occupied_nibble(f, first + 4 * k, near_limit) << (4 * k);
   return unpermute_nibbles(bits);
 }
-
-// (limit + 1) in both 16-bit lanes, limit clamped to int16.
-constexpr std::uint32_t near_limit_lanes(std::uint16_t occupied_max_mm) noexcept {
-  const std::uint32_t limit = occupied_max_mm > 0x7FFF ? 0x7FFFu : occupied_max_mm;
-  return (limit + 1) * 0x00010001u;
-}
+#endif
 
 constexpr std::uint32_t kNotCol0 = 0xFEFEFEFEu;  // cells that may receive a left neighbour
 constexpr std::uint32_t kNotCol7 = 0x7F7F7F7Fu;
@@ -176,12 +249,12 @@ constexpr auto kRowStats = [] {
 }  // namespace
 
 ZoneMask occupancy_mask(const DepthFrame& frame, std::uint16_t occupied_max_mm) noexcept {
-  const std::uint32_t near_limit = near_limit_lanes(occupied_max_mm);
   if (frame.resolution != Resolution::k8x8) {
     const DepthFrame expanded = to_8x8(frame);
-    return {occupancy_half(expanded, 0, near_limit), occupancy_half(expanded, 32, near_limit)};
+    return {occupancy_half(expanded, 0, occupied_max_mm),
+            occupancy_half(expanded, 32, occupied_max_mm)};
   }
-  return {occupancy_half(frame, 0, near_limit), occupancy_half(frame, 32, near_limit)};
+  return {occupancy_half(frame, 0, occupied_max_mm), occupancy_half(frame, 32, occupied_max_mm)};
 }
 
 void label_groups(ZoneMask occupied, std::uint8_t cap, GroupSet* out) noexcept {
@@ -253,8 +326,8 @@ namespace {
 // four 8x8 zones make one native zone).
 inline void extract_8x8(const DepthFrame& f, const AvoidanceParams& params,
                         unsigned zone_scale_shift, FrameFeatures* result) noexcept {
-  const std::uint32_t near_limit = near_limit_lanes(params.occupied_max_mm);
-  const ZoneMask occupied{occupancy_half(f, 0, near_limit), occupancy_half(f, 32, near_limit)};
+  const ZoneMask occupied{occupancy_half(f, 0, params.occupied_max_mm),
+                          occupancy_half(f, 32, params.occupied_max_mm)};
 
   std::uint8_t cap = params.max_groups;
   if (cap == 0) cap = 1;
