@@ -220,9 +220,15 @@ inline bool has_two_bits(ZoneMask m) noexcept {
 // Walks the bit-reversed mask with clz, so each zone costs clz, load, min and clear only.
 [[gnu::always_inline]] inline std::uint32_t min_in(std::uint32_t bits, const std::int16_t* dist,
                                                    std::uint32_t best) noexcept {
+  // Two zones per loop test: the loop branch is an eighth of the per-zone cost.
   for (std::uint32_t rev = detail::reverse_bits(bits); rev != 0;) {
-    const auto zone = static_cast<unsigned>(__builtin_clz(rev));
-    const auto d = static_cast<std::uint32_t>(dist[zone]);
+    auto zone = static_cast<unsigned>(__builtin_clz(rev));
+    auto d = static_cast<std::uint32_t>(dist[zone]);
+    best = d < best ? d : best;
+    rev &= ~(0x80000000u >> zone);
+    if (rev == 0) break;
+    zone = static_cast<unsigned>(__builtin_clz(rev));
+    d = static_cast<std::uint32_t>(dist[zone]);
     best = d < best ? d : best;
     rev &= ~(0x80000000u >> zone);
   }
@@ -272,7 +278,7 @@ std::int16_t group_min_distance_mm(ZoneMask group, const DepthFrame& frame) noex
 namespace {
 
 // Box, zone count and mean position of a non-empty island (no distances).
-ZoneGroup describe_shape(ZoneMask group) noexcept {
+[[gnu::always_inline]] inline ZoneGroup describe_shape(ZoneMask group) noexcept {
   ZoneGroup g{};
   std::uint32_t counts = 0;   // low byte: zones, high byte: sum of columns
   std::uint32_t row_sum = 0;  // low byte: sum of rows (<= 8 * 28 = 224)

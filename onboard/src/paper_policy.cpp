@@ -95,7 +95,9 @@ PaperPolicy::PaperPolicy(const AvoidanceParams& params) noexcept
 
 void PaperPolicy::reset() noexcept { dead_end_.reset(); }
 
-void PaperPolicy::decide_stateless(const ZoneGroup& target, PolicyCommand* out) const noexcept {
+// Inline so decide() below gets its own copy without a call; decide_stateless() wraps it.
+[[gnu::always_inline]] inline void PaperPolicy::decide_tree(const ZoneGroup& target,
+                                                            PolicyCommand* out) const noexcept {
   const AvoidanceParams& p = params_;
   const int d = target.min_distance_mm;
   PolicyCommand& c = *out;
@@ -152,13 +154,17 @@ void PaperPolicy::decide_stateless(const ZoneGroup& target, PolicyCommand* out) 
   c.turn_out = turn;
 }
 
+void PaperPolicy::decide_stateless(const ZoneGroup& target, PolicyCommand* out) const noexcept {
+  decide_tree(target, out);
+}
+
 void PaperPolicy::decide(const FrameFeatures& features, PolicyCommand* out) noexcept {
   if (!features.has_target) {
     *out = PolicyCommand{};
     out->vx = 1.0f;  // nothing to avoid: full speed, history untouched
     return;
   }
-  decide_stateless(features.target, out);
+  decide_tree(features.target, out);
   out->turn_out = dead_end_.update_inline(out->turn_raw, &out->dead_end);
 }
 

@@ -94,6 +94,8 @@ class PaperPolicy final {
   [[nodiscard]] const DeadEndHandler& dead_end_handler() const noexcept { return dead_end_; }
 
  private:
+  void decide_tree(const ZoneGroup& target, PolicyCommand* out) const noexcept;
+
   AvoidanceParams params_;
   float react_span_mm_;  // f32(react - stop): the divisor of every speed ramp
   DeadEndHandler dead_end_;
