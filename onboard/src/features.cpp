@@ -12,7 +12,7 @@ using detail::highest_bit;
 using detail::load_word;
 using detail::lowest_bit;
 
-#if defined(__ARM_FEATURE_SIMD32)
+#if defined(__ARM_FEATURE_SIMD32) && defined(__thumb2__)
 // ---- Cortex-M4 path: DSP byte/halfword SIMD. Each asm block sets the GE flags and reads them
 // back (mrs APSR: GE[3:0] in bits 16..19) itself, so the compiler never has to track them.
 
@@ -113,8 +113,8 @@ inline std::uint32_t occupied_nibble(const DepthFrame& f, unsigned first,
   const std::uint32_t far = (far23 & 0x80008000u) | ((far01 & 0x80008000u) >> 1);
   // Both multiplications gather four flags into bits 28..31 as (z0, z2, z1, z3); their
   // partial products never collide, so there are no carries:
-  //   valid bits 7, 23, 15, 31 times 2^21 + 2^6 + 2^15 + 1;  far bits 14, 15, 30, 31 times 2^14
-  //   + 1.
+  //   valid bits 7, 23, 15, 31 times 2^21 + 2^6 + 2^15 + 1,
+  //   far bits 14, 15, 30, 31 times 2^14 + 1.
   return ((valid * 0x00208041u) & ~(far * 0x00004001u)) >> 28;
 }
 
