@@ -22,7 +22,8 @@ enum class LandReason : std::uint8_t { kNone, kBatteryLow, kFlightTimer };
 
 /// Mission rules of the original app: land when the flight timer (started at the first
 /// processed frame) runs out or the battery has been below battery_low_v for
-/// battery_low_hold_ms. Time is injected; never reads a clock.
+/// battery_low_hold_ms. Unlike the firmware, landing is requested only while flying.
+/// Time is injected; never reads a clock.
 class Supervisor final {
  public:
   explicit Supervisor(const AvoidanceParams& params = {}) noexcept;
