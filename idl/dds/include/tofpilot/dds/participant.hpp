@@ -1,0 +1,167 @@
+// SPDX-License-Identifier: Apache-2.0
+// tofpilot::dds — the small vendor-neutral DDS layer every component uses. It hides Fast DDS
+// and Cyclone DDS completely (no vendor header outside idl/dds/src), picks the vendor at run
+// time, applies the QoS of the topic table, keeps traffic on loopback unless LAN is asked for,
+// and validates every sample that crosses it.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tofpilot/idl/messages.hpp"
+#include "tofpilot/idl/topics.hpp"
+
+namespace tofpilot::dds {
+
+enum class Vendor : std::uint8_t { kFastDds, kCyclone };
+[[nodiscard]] std::string_view to_string(Vendor v) noexcept;  ///< "fastdds" / "cyclone"
+[[nodiscard]] std::optional<Vendor> parse_vendor(std::string_view s) noexcept;
+
+/// Where discovery and data may go.
+enum class NetworkScope : std::uint8_t {
+  kLocalhost,  ///< default: UDP unicast on 127.0.0.1 only, no multicast, no shared memory
+  kLan,        ///< the vendor's ordinary discovery (multicast on all interfaces), or the
+               ///< vendor's own profile file (FASTRTPS_DEFAULT_PROFILES_FILE / CYCLONEDDS_URI)
+};
+[[nodiscard]] std::string_view to_string(NetworkScope s) noexcept;  ///< "localhost" / "lan"
+
+struct ParticipantConfig {
+  Vendor vendor = Vendor::kFastDds;
+  std::uint32_t domain_id = 0;
+  NetworkScope scope = NetworkScope::kLocalhost;
+  std::string name = "tofpilot";
+};
+
+/// Set-up failure (participant, topic or endpoint creation). Never thrown per sample.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Why a sample was rejected by validation.
+enum class InvalidReason : std::uint8_t {
+  kBadResolution,     ///< DepthFrame.resolution not 4 or 8
+  kZonesOutOfRange,   ///< DepthFrame data set beyond resolution^2 zones
+  kNonFinite,         ///< a float field is NaN or infinite
+  kBadEnum,           ///< an enum field outside its named values
+  kOutOfRange,        ///< a field outside its documented range (percentages, box rows, ...)
+};
+inline constexpr std::size_t kInvalidReasonCount = 5;
+[[nodiscard]] std::string_view to_string(InvalidReason r) noexcept;
+
+/// Checks one sample; nullopt = valid. (The DDS layer calls it on every write and read.)
+[[nodiscard]] std::optional<InvalidReason> validate(const idl::DepthFrame& m) noexcept;
+[[nodiscard]] std::optional<InvalidReason> validate(const idl::DroneState& m) noexcept;
+[[nodiscard]] std::optional<InvalidReason> validate(const idl::Command& m) noexcept;
+[[nodiscard]] std::optional<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept;
+[[nodiscard]] std::optional<InvalidReason> validate(const idl::LinkStatus& m) noexcept;
+
+/// What an endpoint has seen from the middleware.
+struct EndpointStatus {
+  std::uint32_t matched = 0;            ///< remote endpoints currently matched
+  std::uint64_t incompatible_qos = 0;   ///< remote endpoints rejected for QoS (reported, not silent)
+  std::uint64_t deadline_missed = 0;    ///< command topics: a sender (or this writer) was late
+  std::uint32_t alive_writers = 0;      ///< readers: writers currently alive (liveliness)
+  std::uint64_t liveliness_lost = 0;    ///< readers: writers that stopped asserting liveliness
+};
+
+struct SampleCounters {
+  std::uint64_t passed = 0;                               ///< written / delivered
+  std::uint64_t filtered = 0;                             ///< readers: other drones
+  std::array<std::uint64_t, kInvalidReasonCount> invalid{};  ///< dropped, per reason
+  [[nodiscard]] std::uint64_t invalid_total() const noexcept {
+    std::uint64_t n = 0;
+    for (const auto v : invalid) n += v;
+    return n;
+  }
+};
+
+struct WriterOptions {
+  std::string topic;  ///< empty: the table's topic for the message type
+};
+
+struct ReaderOptions {
+  std::string topic;                   ///< empty: the table's topic for the message type
+  std::optional<std::uint16_t> drone;  ///< only this drone's samples
+};
+
+namespace detail {
+template <typename Msg>
+class WriterBackend;
+template <typename Msg>
+class ReaderBackend;
+class ParticipantBackend;
+}  // namespace detail
+
+template <typename Msg>
+class Writer {
+ public:
+  explicit Writer(std::unique_ptr<detail::WriterBackend<Msg>> backend);
+  ~Writer();
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  /// Validates and publishes. False if the sample is invalid (counted) or the middleware failed.
+  bool write(const Msg& msg);
+  [[nodiscard]] EndpointStatus status() const;
+  [[nodiscard]] SampleCounters counters() const;
+
+ private:
+  std::unique_ptr<detail::WriterBackend<Msg>> backend_;
+  SampleCounters counters_;
+};
+
+template <typename Msg>
+class Reader {
+ public:
+  explicit Reader(std::unique_ptr<detail::ReaderBackend<Msg>> backend,
+                  std::optional<std::uint16_t> drone);
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+  /// Moves up to `max` valid samples (of the selected drone) into `out`; returns how many.
+  std::size_t take(std::vector<Msg>* out, std::size_t max = SIZE_MAX);
+  /// Blocks until samples may be available or the timeout passes; true = data arrived.
+  bool wait(std::chrono::milliseconds timeout);
+  /// Listener-style reads: `on_sample` runs on the middleware's thread for every valid
+  /// sample. Replaces take()/wait() use; pass nullptr to stop.
+  void on_sample(std::function<void(const Msg&)> on_sample);
+  [[nodiscard]] EndpointStatus status() const;
+  [[nodiscard]] SampleCounters counters() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// One DDS participant on one vendor. Create with Participant::create; destroy to leave the
+/// domain (readers and writers must be destroyed first).
+class Participant {
+ public:
+  /// @throws DdsError when the vendor cannot create the participant.
+  static std::unique_ptr<Participant> create(const ParticipantConfig& config);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  [[nodiscard]] const ParticipantConfig& config() const noexcept { return config_; }
+
+  /// @throws DdsError on a topic that does not carry Msg, or when the vendor fails.
+  template <typename Msg>
+  std::unique_ptr<Writer<Msg>> create_writer(const WriterOptions& options = {});
+  template <typename Msg>
+  std::unique_ptr<Reader<Msg>> create_reader(const ReaderOptions& options = {});
+
+ private:
+  Participant(ParticipantConfig config, std::unique_ptr<detail::ParticipantBackend> backend);
+  ParticipantConfig config_;
+  std::unique_ptr<detail::ParticipantBackend> backend_;
+};
+
+}  // namespace tofpilot::dds

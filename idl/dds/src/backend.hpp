@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: Apache-2.0
+// Private: what each vendor backend implements. The typed front-end (participant.cpp) adds
+// validation, drone filtering, counters and waiting on top.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "tofpilot/dds/participant.hpp"
+
+namespace tofpilot::dds::detail {
+
+struct TopicSpec {
+  std::string name;
+  std::string type_name;
+  idl::QosProfile qos;
+};
+
+/// The QoS classes of topics.hpp in vendor-neutral terms.
+struct QosSpec {
+  bool reliable = false;
+  bool transient_local = false;
+  int depth = 1;
+  std::optional<std::chrono::milliseconds> deadline;
+  std::optional<std::chrono::milliseconds> liveliness_lease;
+};
+QosSpec qos_spec(idl::QosProfile profile) noexcept;
+
+template <typename Msg>
+class WriterBackend {
+ public:
+  virtual ~WriterBackend() = default;
+  virtual bool write(const Msg& msg) = 0;
+  [[nodiscard]] virtual EndpointStatus status() const = 0;
+};
+
+template <typename Msg>
+class ReaderBackend {
+ public:
+  virtual ~ReaderBackend() = default;
+  /// Takes one sample with valid data; false when none is left.
+  virtual bool take_one(Msg* out) = 0;
+  /// Called (on a middleware thread) whenever data may have arrived.
+  virtual void set_data_callback(std::function<void()> callback) = 0;
+  [[nodiscard]] virtual EndpointStatus status() const = 0;
+};
+
+class ParticipantBackend {
+ public:
+  virtual ~ParticipantBackend() = default;
+#define TOFPILOT_BACKEND_FACTORY(Name, snake, FIELDS)                                          \
+  virtual std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& topic,      \
+                                                                  const idl::Name* tag) = 0;   \
+  virtual std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& topic,      \
+                                                                  const idl::Name* tag) = 0;
+  TOFPILOT_MESSAGES(TOFPILOT_BACKEND_FACTORY)
+#undef TOFPILOT_BACKEND_FACTORY
+};
+
+std::unique_ptr<ParticipantBackend> make_fastdds_backend(const ParticipantConfig& config);
+std::unique_ptr<ParticipantBackend> make_cyclone_backend(const ParticipantConfig& config);
+
+}  // namespace tofpilot::dds::detail

@@ -1,0 +1,307 @@
+// SPDX-License-Identifier: Apache-2.0
+// Cyclone DDS 0.10 backend (C API). The only file that includes Cyclone headers (with the
+// generated idlc types).
+#include <algorithm>
+#include <atomic>
+#include <map>
+#include <mutex>
+
+#include <dds/dds.h>
+
+#include "backend.hpp"
+#include "tofpilot/msg/avoidance_decision.h"
+#include "tofpilot/msg/command.h"
+#include "tofpilot/msg/depth_frame.h"
+#include "tofpilot/msg/drone_state.h"
+#include "tofpilot/msg/link_status.h"
+
+namespace tofpilot::dds::detail {
+namespace {
+
+// Loopback-only unicast discovery (dds.md §5.2); passed to dds_create_domain so that
+// CYCLONEDDS_URI in the environment cannot widen it.
+constexpr const char* kLoopbackConfig =
+    "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\">"
+    "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+    "<AllowMulticast>false</AllowMulticast></General>"
+    "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    "<MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>"
+    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+    "</Domain></CycloneDDS>";
+
+std::string error_text(dds_return_t rc) { return dds_strretcode(rc); }
+
+// ---- neutral <-> generated conversions, from the one field list -----------------------------
+
+#define TOFPILOT_TO_CYC_FIELD(type, name) out->name = in.name;
+#define TOFPILOT_TO_CYC_ENUM(type, name) out->name = static_cast<std::uint8_t>(in.name);
+#define TOFPILOT_TO_CYC_ARRAY(type, name, size) std::copy(in.name.begin(), in.name.end(), out->name);
+#define TOFPILOT_FROM_CYC_FIELD(type, name) out->name = in.name;
+#define TOFPILOT_FROM_CYC_ENUM(type, name) out->name = static_cast<idl::type>(in.name);
+#define TOFPILOT_FROM_CYC_ARRAY(type, name, size) \
+  std::copy(std::begin(in.name), std::end(in.name), out->name.begin());
+#define TOFPILOT_CYC_CONVERT(Name, snake, FIELDS)                                    \
+  void to_vendor(const idl::Name& in, tofpilot_msg_##Name* out) {                     \
+    FIELDS(TOFPILOT_TO_CYC_FIELD, TOFPILOT_TO_CYC_ENUM, TOFPILOT_TO_CYC_ARRAY)         \
+  }                                                                                   \
+  void from_vendor(const tofpilot_msg_##Name& in, idl::Name* out) {                   \
+    FIELDS(TOFPILOT_FROM_CYC_FIELD, TOFPILOT_FROM_CYC_ENUM, TOFPILOT_FROM_CYC_ARRAY)   \
+  }
+TOFPILOT_MESSAGES(TOFPILOT_CYC_CONVERT)
+
+template <typename Neutral>
+struct CycTypes;
+#define TOFPILOT_CYC_TYPES(Name, snake, FIELDS)                                 \
+  template <>                                                                   \
+  struct CycTypes<idl::Name> {                                                  \
+    using Data = tofpilot_msg_##Name;                                           \
+    static const dds_topic_descriptor_t* descriptor() { return &tofpilot_msg_##Name##_desc; } \
+  };
+TOFPILOT_MESSAGES(TOFPILOT_CYC_TYPES)
+
+class Qos {
+ public:
+  explicit Qos(const QosSpec& s) : q_(dds_create_qos()) {
+    dds_qset_reliability(q_, s.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                         DDS_MSECS(100));
+    dds_qset_durability(q_, s.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
+                                              : DDS_DURABILITY_VOLATILE);
+    dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, s.depth);
+    if (s.deadline) dds_qset_deadline(q_, DDS_MSECS(s.deadline->count()));
+    if (s.liveliness_lease) {
+      dds_qset_liveliness(q_, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(s.liveliness_lease->count()));
+    }
+  }
+  ~Qos() { dds_delete_qos(q_); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  [[nodiscard]] const dds_qos_t* get() const { return q_; }
+
+ private:
+  dds_qos_t* q_;
+};
+
+struct AtomicStatus {
+  std::atomic<std::uint32_t> matched{0};
+  std::atomic<std::uint64_t> incompatible_qos{0};
+  std::atomic<std::uint64_t> deadline_missed{0};
+  std::atomic<std::uint32_t> alive_writers{0};
+  std::atomic<std::uint64_t> liveliness_lost{0};
+  EndpointStatus load() const {
+    return {matched.load(), incompatible_qos.load(), deadline_missed.load(),
+            alive_writers.load(), liveliness_lost.load()};
+  }
+};
+
+template <typename Neutral>
+class CycWriter final : public WriterBackend<Neutral> {
+ public:
+  CycWriter(dds_entity_t participant, dds_entity_t topic, const QosSpec& qos) {
+    const Qos q(qos);
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_publication_matched(l, [](dds_entity_t, const dds_publication_matched_status_t s,
+                                       void* self) {
+      static_cast<CycWriter*>(self)->status_.matched = s.current_count;
+    });
+    dds_lset_offered_incompatible_qos(
+        l, [](dds_entity_t, const dds_offered_incompatible_qos_status_t s, void* self) {
+          static_cast<CycWriter*>(self)->status_.incompatible_qos = s.total_count;
+        });
+    dds_lset_offered_deadline_missed(
+        l, [](dds_entity_t, const dds_offered_deadline_missed_status_t s, void* self) {
+          static_cast<CycWriter*>(self)->status_.deadline_missed = s.total_count;
+        });
+    writer_ = dds_create_writer(participant, topic, q.get(), l);
+    dds_delete_listener(l);
+    if (writer_ < 0) throw DdsError("cyclone: cannot create a writer: " + error_text(writer_));
+  }
+  ~CycWriter() override { dds_delete(writer_); }
+
+  bool write(const Neutral& msg) override {
+    typename CycTypes<Neutral>::Data data{};
+    to_vendor(msg, &data);
+    return dds_write(writer_, &data) == DDS_RETCODE_OK;
+  }
+  EndpointStatus status() const override { return status_.load(); }
+
+ private:
+  dds_entity_t writer_ = 0;
+  AtomicStatus status_;
+};
+
+template <typename Neutral>
+class CycReader final : public ReaderBackend<Neutral> {
+ public:
+  CycReader(dds_entity_t participant, dds_entity_t topic, const QosSpec& qos) {
+    const Qos q(qos);
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, [](dds_entity_t, void* self) {
+      auto* r = static_cast<CycReader*>(self);
+      std::lock_guard<std::mutex> lock(r->callback_mutex_);
+      if (r->callback_) r->callback_();
+    });
+    dds_lset_subscription_matched(
+        l, [](dds_entity_t, const dds_subscription_matched_status_t s, void* self) {
+          static_cast<CycReader*>(self)->status_.matched = s.current_count;
+        });
+    dds_lset_requested_incompatible_qos(
+        l, [](dds_entity_t, const dds_requested_incompatible_qos_status_t s, void* self) {
+          static_cast<CycReader*>(self)->status_.incompatible_qos = s.total_count;
+        });
+    dds_lset_requested_deadline_missed(
+        l, [](dds_entity_t, const dds_requested_deadline_missed_status_t s, void* self) {
+          static_cast<CycReader*>(self)->status_.deadline_missed = s.total_count;
+        });
+    dds_lset_liveliness_changed(
+        l, [](dds_entity_t, const dds_liveliness_changed_status_t s, void* self) {
+          auto* r = static_cast<CycReader*>(self);
+          r->status_.alive_writers = s.alive_count;
+          if (s.not_alive_count_change > 0) {
+            r->status_.liveliness_lost += static_cast<std::uint64_t>(s.not_alive_count_change);
+          }
+        });
+    reader_ = dds_create_reader(participant, topic, q.get(), l);
+    dds_delete_listener(l);
+    if (reader_ < 0) throw DdsError("cyclone: cannot create a reader: " + error_text(reader_));
+  }
+  ~CycReader() override {
+    dds_set_listener(reader_, nullptr);
+    dds_delete(reader_);
+  }
+
+  bool take_one(Neutral* out) override {
+    typename CycTypes<Neutral>::Data data{};
+    void* buffer = &data;
+    dds_sample_info_t info;
+    for (;;) {
+      const dds_return_t n = dds_take(reader_, &buffer, &info, 1, 1);
+      if (n <= 0) return false;
+      if (info.valid_data) {
+        from_vendor(data, out);
+        return true;
+      }
+    }
+  }
+  void set_data_callback(std::function<void()> callback) override {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    callback_ = std::move(callback);
+  }
+  EndpointStatus status() const override { return status_.load(); }
+
+ private:
+  dds_entity_t reader_ = 0;
+  std::mutex callback_mutex_;
+  std::function<void()> callback_;
+  AtomicStatus status_;
+};
+
+// Domains we created with an explicit configuration, shared by the participants of this
+// process (dds_create_domain works once per domain id; deleting it deletes its participants).
+struct DomainRegistry {
+  struct Entry {
+    dds_entity_t domain;
+    NetworkScope scope;
+    int users;
+  };
+  std::mutex mutex;
+  std::map<std::uint32_t, Entry> domains;
+};
+DomainRegistry& registry() {
+  static DomainRegistry r;
+  return r;
+}
+
+class CycParticipant final : public ParticipantBackend {
+ public:
+  explicit CycParticipant(const ParticipantConfig& config) : domain_id_(config.domain_id) {
+    {
+      DomainRegistry& reg = registry();
+      std::lock_guard<std::mutex> lock(reg.mutex);
+      auto it = reg.domains.find(domain_id_);
+      if (it == reg.domains.end()) {
+        dds_entity_t domain = 0;
+        if (config.scope == NetworkScope::kLocalhost) {
+          domain = dds_create_domain(domain_id_, kLoopbackConfig);
+          if (domain < 0) {
+            throw DdsError("cyclone: cannot configure domain " + std::to_string(domain_id_) +
+                           " for loopback: " + error_text(domain));
+          }
+        }
+        it = reg.domains.emplace(domain_id_, DomainRegistry::Entry{domain, config.scope, 0}).first;
+      } else if (it->second.scope != config.scope) {
+        throw DdsError("cyclone: domain " + std::to_string(domain_id_) +
+                       " is already open in this process with network scope " +
+                       std::string(to_string(it->second.scope)));
+      }
+      ++it->second.users;
+    }
+    participant_ = dds_create_participant(domain_id_, nullptr, nullptr);
+    if (participant_ < 0) {
+      release_domain();
+      throw DdsError("cyclone: cannot create a participant on domain " +
+                     std::to_string(domain_id_) + ": " + error_text(participant_));
+    }
+  }
+
+  ~CycParticipant() override {
+    dds_delete(participant_);
+    release_domain();
+  }
+
+#define TOFPILOT_CYC_FACTORY(Name, snake, FIELDS)                                          \
+  std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& t,              \
+                                                          const idl::Name*) override {      \
+    return std::make_unique<CycWriter<idl::Name>>(participant_, topic<idl::Name>(t),        \
+                                                  qos_spec(t.qos));                         \
+  }                                                                                        \
+  std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& t,              \
+                                                          const idl::Name*) override {      \
+    return std::make_unique<CycReader<idl::Name>>(participant_, topic<idl::Name>(t),        \
+                                                  qos_spec(t.qos));                         \
+  }
+  TOFPILOT_MESSAGES(TOFPILOT_CYC_FACTORY)
+#undef TOFPILOT_CYC_FACTORY
+
+ private:
+  void release_domain() {
+    DomainRegistry& reg = registry();
+    std::lock_guard<std::mutex> lock(reg.mutex);
+    auto it = reg.domains.find(domain_id_);
+    if (it == reg.domains.end()) return;
+    if (--it->second.users == 0) {
+      if (it->second.domain > 0) dds_delete(it->second.domain);
+      reg.domains.erase(it);
+    }
+  }
+
+  template <typename Neutral>
+  dds_entity_t topic(const TopicSpec& t) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = topics_.find(t.name); it != topics_.end()) return it->second;
+    const dds_topic_descriptor_t* desc = CycTypes<Neutral>::descriptor();
+    if (t.type_name != desc->m_typename) {
+      throw DdsError(std::string("cyclone: generated type name ") + desc->m_typename +
+                     " differs from the topic table's " + t.type_name);
+    }
+    const Qos q(qos_spec(t.qos));
+    const dds_entity_t topic = dds_create_topic(participant_, desc, t.name.c_str(), q.get(), nullptr);
+    if (topic < 0) {
+      throw DdsError("cyclone: cannot create topic '" + t.name + "': " + error_text(topic));
+    }
+    topics_.emplace(t.name, topic);
+    return topic;
+  }
+
+  std::uint32_t domain_id_;
+  dds_entity_t participant_ = 0;
+  std::mutex mutex_;
+  std::map<std::string, dds_entity_t> topics_;
+};
+
+}  // namespace
+
+std::unique_ptr<ParticipantBackend> make_cyclone_backend(const ParticipantConfig& config) {
+  return std::make_unique<CycParticipant>(config);
+}
+
+}  // namespace tofpilot::dds::detail

@@ -1,0 +1,300 @@
+// SPDX-License-Identifier: Apache-2.0
+// Fast DDS 2.9 backend. The only file that includes Fast DDS headers (with the generated
+// fastddsgen types).
+#include <atomic>
+#include <map>
+#include <mutex>
+
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include "backend.hpp"
+#include "tofpilot/msg/avoidance_decisionPubSubTypes.h"
+#include "tofpilot/msg/commandPubSubTypes.h"
+#include "tofpilot/msg/depth_framePubSubTypes.h"
+#include "tofpilot/msg/drone_statePubSubTypes.h"
+#include "tofpilot/msg/link_statusPubSubTypes.h"
+
+namespace tofpilot::dds::detail {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+
+// ---- neutral <-> generated conversions, from the one field list -----------------------------
+
+#define TOFPILOT_TO_FAST_FIELD(type, name) out->name(in.name);
+#define TOFPILOT_TO_FAST_ENUM(type, name) out->name(static_cast<std::uint8_t>(in.name));
+#define TOFPILOT_TO_FAST_ARRAY(type, name, size) out->name(in.name);
+#define TOFPILOT_FROM_FAST_FIELD(type, name) out->name = in.name();
+#define TOFPILOT_FROM_FAST_ENUM(type, name) out->name = static_cast<idl::type>(in.name());
+#define TOFPILOT_FROM_FAST_ARRAY(type, name, size) out->name = in.name();
+#define TOFPILOT_FAST_CONVERT(Name, snake, FIELDS)                                     \
+  void to_vendor(const idl::Name& in, tofpilot::msg::Name* out) {                       \
+    FIELDS(TOFPILOT_TO_FAST_FIELD, TOFPILOT_TO_FAST_ENUM, TOFPILOT_TO_FAST_ARRAY)        \
+  }                                                                                     \
+  void from_vendor(const tofpilot::msg::Name& in, idl::Name* out) {                     \
+    FIELDS(TOFPILOT_FROM_FAST_FIELD, TOFPILOT_FROM_FAST_ENUM, TOFPILOT_FROM_FAST_ARRAY)  \
+  }
+TOFPILOT_MESSAGES(TOFPILOT_FAST_CONVERT)
+
+template <typename Neutral>
+struct FastTypes;
+#define TOFPILOT_FAST_TYPES(Name, snake, FIELDS)      \
+  template <>                                         \
+  struct FastTypes<idl::Name> {                       \
+    using Data = tofpilot::msg::Name;                 \
+    using PubSub = tofpilot::msg::Name##PubSubType;   \
+  };
+TOFPILOT_MESSAGES(TOFPILOT_FAST_TYPES)
+
+eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
+  return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ms.count() / 1000),
+                          static_cast<std::uint32_t>((ms.count() % 1000) * 1000000));
+}
+
+constexpr std::int32_t kMaxDrones = 1024;
+
+template <typename Qos>
+void apply(const QosSpec& s, Qos* q) {
+  q->reliability().kind =
+      s.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q->durability().kind =
+      s.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q->history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q->history().depth = s.depth;
+  // Fast DDS defaults to 10 instances; one instance per drone, sized for swarms.
+  q->resource_limits().max_instances = kMaxDrones;
+  q->resource_limits().max_samples_per_instance = s.depth;
+  q->resource_limits().max_samples = kMaxDrones * s.depth;
+  if (s.deadline) q->deadline().period = to_duration(*s.deadline);
+  if (s.liveliness_lease) {
+    q->liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    q->liveliness().lease_duration = to_duration(*s.liveliness_lease);
+    q->liveliness().announcement_period = to_duration(*s.liveliness_lease / 4);
+  }
+}
+
+struct AtomicStatus {
+  std::atomic<std::uint32_t> matched{0};
+  std::atomic<std::uint64_t> incompatible_qos{0};
+  std::atomic<std::uint64_t> deadline_missed{0};
+  std::atomic<std::uint32_t> alive_writers{0};
+  std::atomic<std::uint64_t> liveliness_lost{0};
+  EndpointStatus load() const {
+    return {matched.load(), incompatible_qos.load(), deadline_missed.load(),
+            alive_writers.load(), liveliness_lost.load()};
+  }
+};
+
+template <typename Neutral>
+class FastWriter final : public WriterBackend<Neutral>, public fdds::DataWriterListener {
+ public:
+  FastWriter(fdds::Publisher* publisher, fdds::Topic* topic, const QosSpec& qos)
+      : publisher_(publisher) {
+    fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+    apply(qos, &q);
+    writer_ = publisher_->create_datawriter(topic, q, this, fdds::StatusMask::all());
+    if (writer_ == nullptr) {
+      throw DdsError("fastdds: cannot create a writer on '" + topic->get_name() + "'");
+    }
+  }
+  ~FastWriter() override { publisher_->delete_datawriter(writer_); }
+
+  bool write(const Neutral& msg) override {
+    typename FastTypes<Neutral>::Data data;
+    to_vendor(msg, &data);
+    return writer_->write(&data);
+  }
+  EndpointStatus status() const override { return status_.load(); }
+
+  void on_publication_matched(fdds::DataWriter*,
+                              const fdds::PublicationMatchedStatus& info) override {
+    status_.matched = static_cast<std::uint32_t>(info.current_count);
+  }
+  void on_offered_deadline_missed(fdds::DataWriter*,
+                                  const fdds::OfferedDeadlineMissedStatus& s) override {
+    status_.deadline_missed = static_cast<std::uint64_t>(s.total_count);
+  }
+  void on_offered_incompatible_qos(fdds::DataWriter*,
+                                   const fdds::OfferedIncompatibleQosStatus& s) override {
+    status_.incompatible_qos = static_cast<std::uint64_t>(s.total_count);
+  }
+
+ private:
+  fdds::Publisher* publisher_;
+  fdds::DataWriter* writer_ = nullptr;
+  AtomicStatus status_;
+};
+
+template <typename Neutral>
+class FastReader final : public ReaderBackend<Neutral>, public fdds::DataReaderListener {
+ public:
+  FastReader(fdds::Subscriber* subscriber, fdds::Topic* topic, const QosSpec& qos)
+      : subscriber_(subscriber) {
+    fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+    apply(qos, &q);
+    reader_ = subscriber_->create_datareader(topic, q, this, fdds::StatusMask::all());
+    if (reader_ == nullptr) {
+      throw DdsError("fastdds: cannot create a reader on '" + topic->get_name() + "'");
+    }
+  }
+  ~FastReader() override {
+    reader_->set_listener(nullptr);
+    subscriber_->delete_datareader(reader_);
+  }
+
+  bool take_one(Neutral* out) override {
+    typename FastTypes<Neutral>::Data data;
+    fdds::SampleInfo info;
+    while (reader_->take_next_sample(&data, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        from_vendor(data, out);
+        return true;
+      }
+    }
+    return false;
+  }
+  void set_data_callback(std::function<void()> callback) override {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    callback_ = std::move(callback);
+  }
+  EndpointStatus status() const override { return status_.load(); }
+
+  void on_data_available(fdds::DataReader*) override {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    if (callback_) callback_();
+  }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& info) override {
+    status_.matched = static_cast<std::uint32_t>(info.current_count);
+  }
+  void on_requested_deadline_missed(
+      fdds::DataReader*, const eprosima::fastrtps::RequestedDeadlineMissedStatus& s) override {
+    status_.deadline_missed = static_cast<std::uint64_t>(s.total_count);
+  }
+  void on_liveliness_changed(fdds::DataReader*,
+                             const eprosima::fastrtps::LivelinessChangedStatus& s) override {
+    status_.alive_writers = static_cast<std::uint32_t>(s.alive_count);
+    if (s.not_alive_count_change > 0) {
+      status_.liveliness_lost += static_cast<std::uint64_t>(s.not_alive_count_change);
+    }
+  }
+  void on_requested_incompatible_qos(fdds::DataReader*,
+                                     const fdds::RequestedIncompatibleQosStatus& s) override {
+    status_.incompatible_qos = static_cast<std::uint64_t>(s.total_count);
+  }
+
+ private:
+  fdds::Subscriber* subscriber_;
+  fdds::DataReader* reader_ = nullptr;
+  std::mutex callback_mutex_;
+  std::function<void()> callback_;
+  AtomicStatus status_;
+};
+
+class FastParticipant final : public ParticipantBackend {
+ public:
+  explicit FastParticipant(const ParticipantConfig& config) {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    fdds::DomainParticipantQos q = factory->get_default_participant_qos();
+    q.name(config.name);
+    if (config.scope == NetworkScope::kLocalhost) {
+      // Loopback only, whatever profile the environment loads: one UDPv4 transport bound to
+      // 127.0.0.1, unicast discovery through 127.0.0.1, no built-in SHM / all-NIC transports,
+      // no multicast locators. 32 probed participant ids so a whole stack on one host meets.
+      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      udp->interfaceWhiteList.emplace_back("127.0.0.1");
+      udp->maxInitialPeersRange = 32;
+      q.transport().user_transports.clear();
+      q.transport().user_transports.push_back(udp);
+      q.transport().use_builtin_transports = false;
+      frtps::Locator_t loopback;
+      loopback.kind = LOCATOR_KIND_UDPv4;
+      frtps::IPLocator::setIPv4(loopback, 127, 0, 0, 1);
+      auto& builtin = q.wire_protocol().builtin;
+      builtin.metatrafficUnicastLocatorList.clear();
+      builtin.metatrafficMulticastLocatorList.clear();
+      builtin.metatrafficUnicastLocatorList.push_back(loopback);
+      builtin.initialPeersList.clear();
+      builtin.initialPeersList.push_back(loopback);
+      q.wire_protocol().default_unicast_locator_list.clear();
+      q.wire_protocol().default_multicast_locator_list.clear();
+      q.wire_protocol().default_unicast_locator_list.push_back(loopback);
+    }
+    participant_ = factory->create_participant(config.domain_id, q);
+    if (participant_ == nullptr) {
+      throw DdsError("fastdds: cannot create a participant on domain " +
+                     std::to_string(config.domain_id));
+    }
+    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (publisher_ == nullptr || subscriber_ == nullptr) {
+      throw DdsError("fastdds: cannot create a publisher or subscriber");
+    }
+  }
+
+  ~FastParticipant() override {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+
+#define TOFPILOT_FAST_FACTORY(Name, snake, FIELDS)                                          \
+  std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& t,               \
+                                                          const idl::Name*) override {       \
+    return std::make_unique<FastWriter<idl::Name>>(                                         \
+        publisher_, topic<idl::Name>(t), qos_spec(t.qos));                                   \
+  }                                                                                         \
+  std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& t,               \
+                                                          const idl::Name*) override {       \
+    return std::make_unique<FastReader<idl::Name>>(                                         \
+        subscriber_, topic<idl::Name>(t), qos_spec(t.qos));                                  \
+  }
+  TOFPILOT_MESSAGES(TOFPILOT_FAST_FACTORY)
+#undef TOFPILOT_FAST_FACTORY
+
+ private:
+  template <typename Neutral>
+  fdds::Topic* topic(const TopicSpec& t) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = topics_.find(t.name); it != topics_.end()) return it->second;
+    fdds::TypeSupport type(new typename FastTypes<Neutral>::PubSub());
+    if (type.get_type_name() != t.type_name) {
+      throw DdsError("fastdds: generated type name " + type.get_type_name() +
+                     " differs from the topic table's " + t.type_name);
+    }
+    type.register_type(participant_);  // no type object: Cyclone 0.10 interop (dds.md §4)
+    fdds::TopicQos tq = fdds::TOPIC_QOS_DEFAULT;
+    apply(qos_spec(t.qos), &tq);
+    fdds::Topic* topic = participant_->create_topic(t.name, t.type_name, tq);
+    if (topic == nullptr) throw DdsError("fastdds: cannot create topic '" + t.name + "'");
+    topics_.emplace(t.name, topic);
+    return topic;
+  }
+
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, fdds::Topic*> topics_;
+};
+
+}  // namespace
+
+std::unique_ptr<ParticipantBackend> make_fastdds_backend(const ParticipantConfig& config) {
+  return std::make_unique<FastParticipant>(config);
+}
+
+}  // namespace tofpilot::dds::detail

@@ -1,0 +1,347 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tofpilot/dds/participant.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+
+#include "backend.hpp"
+
+namespace tofpilot::dds {
+
+std::string_view to_string(Vendor v) noexcept {
+  return v == Vendor::kFastDds ? "fastdds" : "cyclone";
+}
+
+std::optional<Vendor> parse_vendor(std::string_view s) noexcept {
+  if (s == "fastdds" || s == "fast") return Vendor::kFastDds;
+  if (s == "cyclone" || s == "cyclonedds") return Vendor::kCyclone;
+  return std::nullopt;
+}
+
+std::string_view to_string(NetworkScope s) noexcept {
+  return s == NetworkScope::kLocalhost ? "localhost" : "lan";
+}
+
+std::string_view to_string(InvalidReason r) noexcept {
+  switch (r) {
+    case InvalidReason::kBadResolution: return "bad_resolution";
+    case InvalidReason::kZonesOutOfRange: return "zones_out_of_range";
+    case InvalidReason::kNonFinite: return "non_finite";
+    case InvalidReason::kBadEnum: return "bad_enum";
+    case InvalidReason::kOutOfRange: return "out_of_range";
+  }
+  return "?";
+}
+
+namespace detail {
+
+QosSpec qos_spec(idl::QosProfile profile) noexcept {
+  using std::chrono::milliseconds;
+  switch (profile) {
+    case idl::QosProfile::kSensor: return {false, false, 4, std::nullopt, std::nullopt};
+    case idl::QosProfile::kCommand:
+      return {true, false, 1, milliseconds(500), milliseconds(1000)};
+    case idl::QosProfile::kState: return {true, true, 1, std::nullopt, std::nullopt};
+    case idl::QosProfile::kDecision: return {false, false, 4, std::nullopt, std::nullopt};
+  }
+  return {};
+}
+
+}  // namespace detail
+
+// ---- validation -------------------------------------------------------------------------
+
+namespace {
+
+template <typename E>
+bool enum_ok(E v) noexcept {
+  return static_cast<std::uint8_t>(v) < idl::enum_count<E>();
+}
+
+template <std::size_t N>
+bool finite(const std::array<float, N>& a) noexcept {
+  for (const float v : a) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+template <typename... F>
+bool finite(F... v) noexcept {
+  return (std::isfinite(v) && ...);
+}
+
+}  // namespace
+
+std::optional<InvalidReason> validate(const idl::DepthFrame& m) noexcept {
+  if (!enum_ok(m.sensor)) return InvalidReason::kBadEnum;
+  if (m.resolution != 4 && m.resolution != 8) return InvalidReason::kBadResolution;
+  const std::size_t used = std::size_t{m.resolution} * m.resolution;
+  for (std::size_t z = used; z < m.distance_mm.size(); ++z) {
+    if (m.distance_mm[z] != 0 || m.nb_target[z] != 0 || m.status[z] != 0) {
+      return InvalidReason::kZonesOutOfRange;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<InvalidReason> validate(const idl::DroneState& m) noexcept {
+  if (!enum_ok(m.flight_mode) || !enum_ok(m.battery_state)) return InvalidReason::kBadEnum;
+  if (!finite(m.position_m) || !finite(m.velocity_mps) || !finite(m.body_velocity_mps) ||
+      !finite(m.roll_deg, m.pitch_deg, m.yaw_deg, m.battery_v)) {
+    return InvalidReason::kNonFinite;
+  }
+  return std::nullopt;
+}
+
+std::optional<InvalidReason> validate(const idl::Command& m) noexcept {
+  if (!enum_ok(m.mode)) return InvalidReason::kBadEnum;
+  if (!finite(m.vx_mps, m.vy_mps, m.yaw_rate_dps, m.z_m)) return InvalidReason::kNonFinite;
+  return std::nullopt;
+}
+
+std::optional<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept {
+  if (!enum_ok(m.branch)) return InvalidReason::kBadEnum;
+  if (!finite(m.target_mean_row, m.target_mean_col, m.cmd_vx, m.cmd_vz, m.cmd_turn_raw,
+              m.cmd_turn_out, m.sp_vx_mps, m.sp_vy_mps, m.sp_z_m, m.sp_yaw_rate_dps)) {
+    return InvalidReason::kNonFinite;
+  }
+  if (m.target_top_row > m.target_bottom_row || m.target_bottom_row > 7 ||
+      m.target_left_col > m.target_right_col || m.target_right_col > 7) {
+    return InvalidReason::kOutOfRange;
+  }
+  return std::nullopt;
+}
+
+std::optional<InvalidReason> validate(const idl::LinkStatus& m) noexcept {
+  if (!enum_ok(m.link_kind)) return InvalidReason::kBadEnum;
+  if (m.quality_pct > 100) return InvalidReason::kOutOfRange;
+  if (!finite(m.tx_rate_hz, m.rx_rate_hz, m.loss_pct, m.latency_ms)) {
+    return InvalidReason::kNonFinite;
+  }
+  if (m.loss_pct < 0.0f || m.loss_pct > 100.0f) return InvalidReason::kOutOfRange;
+  return std::nullopt;
+}
+
+// ---- Writer -------------------------------------------------------------------------------
+
+template <typename Msg>
+Writer<Msg>::Writer(std::unique_ptr<detail::WriterBackend<Msg>> backend)
+    : backend_(std::move(backend)) {}
+
+template <typename Msg>
+Writer<Msg>::~Writer() = default;
+
+template <typename Msg>
+bool Writer<Msg>::write(const Msg& msg) {
+  if (const auto bad = validate(msg)) {
+    ++counters_.invalid[static_cast<std::size_t>(*bad)];
+    return false;
+  }
+  if (!backend_->write(msg)) return false;
+  ++counters_.passed;
+  return true;
+}
+
+template <typename Msg>
+EndpointStatus Writer<Msg>::status() const {
+  return backend_->status();
+}
+
+template <typename Msg>
+SampleCounters Writer<Msg>::counters() const {
+  return counters_;
+}
+
+// ---- Reader -------------------------------------------------------------------------------
+
+// Locking: the middleware calls the data callback while holding its own reader lock, and
+// take_one() needs that lock. So the callback never blocks on our locks: it raises `pending`
+// (signal_mutex is never held across middleware calls) and, in listener mode, drains only if
+// it gets take_mutex with try_lock; whoever holds take_mutex re-checks `pending` when done.
+template <typename Msg>
+struct Reader<Msg>::State {
+  std::unique_ptr<detail::ReaderBackend<Msg>> backend;
+  std::optional<std::uint16_t> drone;
+  std::mutex take_mutex;  // serialises drains; guards counters and on_sample
+  std::mutex signal_mutex;
+  std::condition_variable cv;
+  bool pending = true;  // data may be there (also right after creation: late-joiner samples)
+  std::atomic<bool> listener_mode{false};
+  std::function<void(const Msg&)> on_sample;
+  SampleCounters counters;
+
+  bool take_pending() {
+    std::lock_guard<std::mutex> lock(signal_mutex);
+    const bool was = pending;
+    pending = false;
+    return was;
+  }
+  void raise_pending() {
+    {
+      std::lock_guard<std::mutex> lock(signal_mutex);
+      pending = true;
+    }
+    cv.notify_all();
+  }
+
+  // Moves valid samples of the selected drone to `sink`; take_mutex held.
+  template <typename Sink>
+  std::size_t drain(std::size_t max, Sink&& sink) {
+    (void)take_pending();
+    std::size_t n = 0;
+    Msg m{};
+    while (n < max && backend->take_one(&m)) {
+      if (const auto bad = validate(m)) {
+        ++counters.invalid[static_cast<std::size_t>(*bad)];
+        continue;
+      }
+      if (drone && m.drone_id != *drone) {
+        ++counters.filtered;
+        continue;
+      }
+      ++counters.passed;
+      sink(m);
+      ++n;
+    }
+    return n;
+  }
+
+  // Listener mode: deliver everything available, without ever blocking the caller.
+  void deliver() {
+    for (;;) {
+      std::unique_lock<std::mutex> lock(take_mutex, std::try_to_lock);
+      if (!lock.owns_lock()) return;  // the holder re-checks `pending`
+      if (!on_sample) return;
+      drain(SIZE_MAX, [this](const Msg& m) { on_sample(m); });
+      lock.unlock();
+      std::lock_guard<std::mutex> signal(signal_mutex);
+      if (!pending) return;
+    }
+  }
+};
+
+template <typename Msg>
+Reader<Msg>::Reader(std::unique_ptr<detail::ReaderBackend<Msg>> backend,
+                    std::optional<std::uint16_t> drone)
+    : state_(std::make_unique<State>()) {
+  state_->backend = std::move(backend);
+  state_->drone = drone;
+  State* s = state_.get();
+  s->backend->set_data_callback([s] {
+    s->raise_pending();
+    if (s->listener_mode.load()) s->deliver();
+  });
+}
+
+template <typename Msg>
+Reader<Msg>::~Reader() {
+  state_->backend->set_data_callback(nullptr);  // waits for a running callback
+}
+
+template <typename Msg>
+std::size_t Reader<Msg>::take(std::vector<Msg>* out, std::size_t max) {
+  if (state_->listener_mode.load()) return 0;  // samples go to on_sample
+  std::lock_guard<std::mutex> lock(state_->take_mutex);
+  return state_->drain(max, [out](const Msg& m) { out->push_back(m); });
+}
+
+template <typename Msg>
+bool Reader<Msg>::wait(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(state_->signal_mutex);
+  return state_->cv.wait_for(lock, timeout, [this] { return state_->pending; });
+}
+
+template <typename Msg>
+void Reader<Msg>::on_sample(std::function<void(const Msg&)> on_sample) {
+  {
+    std::lock_guard<std::mutex> lock(state_->take_mutex);
+    state_->on_sample = std::move(on_sample);
+    state_->listener_mode = static_cast<bool>(state_->on_sample);
+  }
+  if (state_->listener_mode.load()) {
+    state_->raise_pending();
+    state_->deliver();  // what arrived before the listener was set (late-joiner samples)
+  }
+}
+
+template <typename Msg>
+EndpointStatus Reader<Msg>::status() const {
+  return state_->backend->status();
+}
+
+template <typename Msg>
+SampleCounters Reader<Msg>::counters() const {
+  std::lock_guard<std::mutex> lock(state_->take_mutex);
+  return state_->counters;
+}
+
+// ---- Participant ---------------------------------------------------------------------------
+
+Participant::Participant(ParticipantConfig config,
+                         std::unique_ptr<detail::ParticipantBackend> backend)
+    : config_(std::move(config)), backend_(std::move(backend)) {}
+
+Participant::~Participant() = default;
+
+std::unique_ptr<Participant> Participant::create(const ParticipantConfig& config) {
+  auto backend = config.vendor == Vendor::kFastDds ? detail::make_fastdds_backend(config)
+                                                   : detail::make_cyclone_backend(config);
+  return std::unique_ptr<Participant>(new Participant(config, std::move(backend)));
+}
+
+namespace {
+
+template <typename Msg>
+constexpr idl::MessageKind kind_of() noexcept;
+#define TOFPILOT_KIND_OF(Name, snake, FIELDS)                          \
+  template <>                                                          \
+  constexpr idl::MessageKind kind_of<idl::Name>() noexcept {           \
+    return idl::MessageKind::k##Name;                                  \
+  }
+TOFPILOT_MESSAGES(TOFPILOT_KIND_OF)
+#undef TOFPILOT_KIND_OF
+
+template <typename Msg>
+detail::TopicSpec topic_spec(const std::string& name) {
+  const idl::TopicInfo& base = idl::topic_of(kind_of<Msg>());
+  if (name.empty() || name == base.name) {
+    return {std::string(base.name), std::string(base.type_name), base.qos};
+  }
+  if (const auto t = idl::find_topic(name); t && t->kind != kind_of<Msg>()) {
+    throw DdsError("topic '" + name + "' carries " + std::string(idl::to_string(t->kind)) +
+                   ", not " + std::string(idl::to_string(kind_of<Msg>())));
+  }
+  // A custom name (tests, namespacing): same type and QoS as the table's topic of that type.
+  return {name, std::string(base.type_name), base.qos};
+}
+
+}  // namespace
+
+template <typename Msg>
+std::unique_ptr<Writer<Msg>> Participant::create_writer(const WriterOptions& options) {
+  const Msg* tag = nullptr;
+  return std::make_unique<Writer<Msg>>(
+      backend_->create_writer(topic_spec<Msg>(options.topic), tag));
+}
+
+template <typename Msg>
+std::unique_ptr<Reader<Msg>> Participant::create_reader(const ReaderOptions& options) {
+  const Msg* tag = nullptr;
+  return std::make_unique<Reader<Msg>>(
+      backend_->create_reader(topic_spec<Msg>(options.topic), tag), options.drone);
+}
+
+#define TOFPILOT_INSTANTIATE(Name, snake, FIELDS)                                           \
+  template class Writer<idl::Name>;                                                         \
+  template class Reader<idl::Name>;                                                         \
+  template std::unique_ptr<Writer<idl::Name>> Participant::create_writer<idl::Name>(        \
+      const WriterOptions&);                                                                \
+  template std::unique_ptr<Reader<idl::Name>> Participant::create_reader<idl::Name>(        \
+      const ReaderOptions&);
+TOFPILOT_MESSAGES(TOFPILOT_INSTANTIATE)
+#undef TOFPILOT_INSTANTIATE
+
+}  // namespace tofpilot::dds

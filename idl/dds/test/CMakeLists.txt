@@ -1,0 +1,16 @@
+# SPDX-License-Identifier: Apache-2.0
+# DDS tests open sockets: each binary runs as one CTest test inside tools/netns-run.
+function(tofpilot_add_dds_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE tofpilot::dds GTest::gtest GTest::gtest_main)
+  tofpilot_warnings(${name})
+  add_test(NAME dds_${name} COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:${name}>)
+  set_tests_properties(dds_${name} PROPERTIES LABELS "dds;netns" TIMEOUT 300)
+  if(TOFPILOT_SANITIZER)
+    # Debian's libfastrtps 2.9 frees its StatisticsReaderImpl through the wrong type (inside
+    # the library, on every DataReader deletion); everything else stays checked.
+    set_tests_properties(dds_${name} PROPERTIES
+      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
+  endif()
+endfunction()
+tofpilot_add_dds_test(interop_test)

@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: Apache-2.0
+// The cross-vendor interop matrix: for every topic, a writer on {Fast DDS, Cyclone DDS} and a
+// reader on {Fast DDS, Cyclone DDS}, 32 keyed drones, every field compared exactly, values at
+// the limits of their types. Runs inside tools/netns-run (loopback only).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <limits>
+#include <map>
+#include <random>
+#include <thread>
+
+#include "tofpilot/dds/participant.hpp"
+
+namespace tofpilot::dds {
+namespace {
+
+using namespace std::chrono_literals;
+constexpr int kDrones = 32;
+
+// ---- deterministic samples with extreme values ------------------------------------------------
+
+template <typename T>
+T extreme(std::mt19937& rng) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return rng() % 2 == 0;
+  } else if constexpr (std::is_floating_point_v<T>) {
+    static const T values[] = {0.0f, -0.0f, std::numeric_limits<T>::max(),
+                               std::numeric_limits<T>::lowest(), std::numeric_limits<T>::min(),
+                               std::numeric_limits<T>::denorm_min(), 1.0f / 3.0f, -1e-7f};
+    return values[rng() % 8];
+  } else {
+    switch (rng() % 4) {
+      case 0: return std::numeric_limits<T>::min();
+      case 1: return std::numeric_limits<T>::max();
+      default: return static_cast<T>(rng());
+    }
+  }
+}
+
+#define TOFPILOT_FILL_FIELD(type, name) m.name = extreme<type>(rng);
+#define TOFPILOT_FILL_ENUM(type, name) \
+  m.name = static_cast<idl::type>(rng() % idl::enum_count<idl::type>());
+#define TOFPILOT_FILL_ARRAY(type, name, size) \
+  for (auto& v : m.name) v = extreme<type>(rng);
+#define TOFPILOT_MAKE_SAMPLE(Name, snake, FIELDS)                                       \
+  idl::Name make_sample(const idl::Name*, std::uint16_t drone, std::mt19937& rng) {      \
+    idl::Name m{};                                                                       \
+    FIELDS(TOFPILOT_FILL_FIELD, TOFPILOT_FILL_ENUM, TOFPILOT_FILL_ARRAY)                 \
+    m.drone_id = drone;                                                                  \
+    make_valid(&m);                                                                      \
+    return m;                                                                            \
+  }
+
+// Keep random samples inside what validation accepts (validation has its own test).
+void make_valid(idl::DepthFrame* m) { m->resolution = 8; }
+void make_valid(idl::DroneState*) {}
+void make_valid(idl::Command*) {}
+void make_valid(idl::AvoidanceDecision* m) {
+  m->target_top_row = m->target_top_row % 8;
+  m->target_bottom_row = static_cast<std::uint8_t>(m->target_top_row + (7 - m->target_top_row) / 2);
+  m->target_left_col = m->target_left_col % 8;
+  m->target_right_col = 7;
+}
+void make_valid(idl::LinkStatus* m) {
+  m->quality_pct = m->quality_pct % 101;
+  m->loss_pct = 12.5f;
+}
+TOFPILOT_MESSAGES(TOFPILOT_MAKE_SAMPLE)
+
+// ---- the matrix ----------------------------------------------------------------------------
+
+struct Pair {
+  Vendor writer;
+  Vendor reader;
+};
+
+std::string pair_name(const ::testing::TestParamInfo<Pair>& info) {
+  return std::string(to_string(info.param.writer)) + "_to_" +
+         std::string(to_string(info.param.reader));
+}
+
+class InteropTest : public ::testing::TestWithParam<Pair> {
+ protected:
+  // Unique domain per pair so the four run independently.
+  std::uint32_t domain() const {
+    return 10 + static_cast<std::uint32_t>(GetParam().writer) * 2 +
+           static_cast<std::uint32_t>(GetParam().reader);
+  }
+
+  template <typename Msg>
+  void round_trip(std::uint32_t seed) {
+    const std::string topic =
+        std::string(idl::topic_of(kind()(static_cast<const Msg*>(nullptr))).name) + "_interop";
+    auto pw = Participant::create({GetParam().writer, domain(), NetworkScope::kLocalhost, "w"});
+    auto pr = Participant::create({GetParam().reader, domain(), NetworkScope::kLocalhost, "r"});
+    auto writer = pw->create_writer<Msg>({topic});
+    auto reader = pr->create_reader<Msg>({topic, std::nullopt});
+    // Discovery first: volatile topics drop what was written before a match.
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while ((writer->status().matched == 0 || reader->status().matched == 0) &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(10ms);
+    }
+    ASSERT_GE(writer->status().matched, 1u) << "no match within 10 s";
+
+    std::mt19937 rng(seed);
+    std::map<std::uint16_t, Msg> sent;
+    for (int d = 0; d < kDrones; ++d) {
+      // Ids spread over the key range, including 0 and 65535.
+      const auto id = static_cast<std::uint16_t>(d == kDrones - 1 ? 0xFFFF : d * 2047);
+      const Msg m = make_sample(static_cast<const Msg*>(nullptr), id, rng);
+      sent[m.drone_id] = m;
+      ASSERT_TRUE(writer->write(m)) << "drone " << m.drone_id;
+    }
+    std::map<std::uint16_t, Msg> received;
+    std::vector<Msg> batch;
+    while (received.size() < sent.size() && std::chrono::steady_clock::now() < deadline + 10s) {
+      reader->wait(100ms);
+      batch.clear();
+      reader->take(&batch);
+      for (const Msg& m : batch) received[m.drone_id] = m;
+    }
+    ASSERT_EQ(received.size(), sent.size());
+    for (const auto& [id, m] : sent) {
+      EXPECT_TRUE(received[id] == m) << "drone " << id << " differs after the round trip";
+    }
+    EXPECT_EQ(reader->counters().invalid_total(), 0u);
+    EXPECT_EQ(writer->status().incompatible_qos, 0u);
+    EXPECT_EQ(reader->status().incompatible_qos, 0u);
+  }
+
+  struct KindOf {
+#define TOFPILOT_KIND(Name, snake, FIELDS) \
+  idl::MessageKind operator()(const idl::Name*) const { return idl::MessageKind::k##Name; }
+    TOFPILOT_MESSAGES(TOFPILOT_KIND)
+#undef TOFPILOT_KIND
+  };
+  static KindOf kind() { return {}; }
+};
+
+TEST_P(InteropTest, DepthFrameRoundTripsFieldExactFor32Drones) { round_trip<idl::DepthFrame>(1); }
+TEST_P(InteropTest, DroneStateRoundTripsFieldExactFor32Drones) { round_trip<idl::DroneState>(2); }
+TEST_P(InteropTest, CommandRoundTripsFieldExactFor32Drones) { round_trip<idl::Command>(3); }
+TEST_P(InteropTest, AvoidanceDecisionRoundTripsFieldExactFor32Drones) {
+  round_trip<idl::AvoidanceDecision>(4);
+}
+TEST_P(InteropTest, LinkStatusRoundTripsFieldExactFor32Drones) { round_trip<idl::LinkStatus>(5); }
+
+INSTANTIATE_TEST_SUITE_P(AllVendorPairs, InteropTest,
+                         ::testing::Values(Pair{Vendor::kFastDds, Vendor::kFastDds},
+                                           Pair{Vendor::kFastDds, Vendor::kCyclone},
+                                           Pair{Vendor::kCyclone, Vendor::kFastDds},
+                                           Pair{Vendor::kCyclone, Vendor::kCyclone}),
+                         pair_name);
+
+}  // namespace
+}  // namespace tofpilot::dds
