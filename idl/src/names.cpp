@@ -17,16 +17,16 @@ std::string_view to_string(Sensor v) noexcept {
   return name_of(v, std::array<std::string_view, 2>{"front", "back"});
 }
 std::string_view to_string(FlightMode v) noexcept {
-  return name_of(v, std::array<std::string_view, 5>{"landed", "taking_off", "flying", "landing",
-                                                    "crashed"});
+  return name_of(
+      v, std::array<std::string_view, 5>{"landed", "taking_off", "flying", "landing", "crashed"});
 }
 std::string_view to_string(BatteryState v) noexcept {
   return name_of(v, std::array<std::string_view, 5>{"on_battery", "charging", "charged",
                                                     "low_power", "shutdown"});
 }
 std::string_view to_string(CommandMode v) noexcept {
-  return name_of(v, std::array<std::string_view, 5>{"idle", "take_off", "velocity", "land",
-                                                    "emergency_stop"});
+  return name_of(
+      v, std::array<std::string_view, 5>{"idle", "take_off", "velocity", "land", "emergency_stop"});
 }
 std::string_view to_string(DecisionBranch v) noexcept {
   return name_of(v, std::array<std::string_view, 11>{

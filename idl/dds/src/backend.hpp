@@ -51,10 +51,10 @@ class ReaderBackend {
 class ParticipantBackend {
  public:
   virtual ~ParticipantBackend() = default;
-#define TOFPILOT_BACKEND_FACTORY(Name, snake, FIELDS)                                          \
-  virtual std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& topic,      \
-                                                                  const idl::Name* tag) = 0;   \
-  virtual std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& topic,      \
+#define TOFPILOT_BACKEND_FACTORY(Name, snake, FIELDS)                                        \
+  virtual std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& topic,    \
+                                                                  const idl::Name* tag) = 0; \
+  virtual std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& topic,    \
                                                                   const idl::Name* tag) = 0;
   TOFPILOT_MESSAGES(TOFPILOT_BACKEND_FACTORY)
 #undef TOFPILOT_BACKEND_FACTORY

@@ -9,6 +9,7 @@
 #include <dds/dds.h>
 
 #include "backend.hpp"
+
 #include "tofpilot/msg/avoidance_decision.h"
 #include "tofpilot/msg/command.h"
 #include "tofpilot/msg/depth_frame.h"
@@ -35,26 +36,27 @@ std::string error_text(dds_return_t rc) { return dds_strretcode(rc); }
 
 #define TOFPILOT_TO_CYC_FIELD(type, name) out->name = in.name;
 #define TOFPILOT_TO_CYC_ENUM(type, name) out->name = static_cast<std::uint8_t>(in.name);
-#define TOFPILOT_TO_CYC_ARRAY(type, name, size) std::copy(in.name.begin(), in.name.end(), out->name);
+#define TOFPILOT_TO_CYC_ARRAY(type, name, size) \
+  std::copy(in.name.begin(), in.name.end(), out->name);
 #define TOFPILOT_FROM_CYC_FIELD(type, name) out->name = in.name;
 #define TOFPILOT_FROM_CYC_ENUM(type, name) out->name = static_cast<idl::type>(in.name);
 #define TOFPILOT_FROM_CYC_ARRAY(type, name, size) \
   std::copy(std::begin(in.name), std::end(in.name), out->name.begin());
 #define TOFPILOT_CYC_CONVERT(Name, snake, FIELDS)                                    \
-  void to_vendor(const idl::Name& in, tofpilot_msg_##Name* out) {                     \
-    FIELDS(TOFPILOT_TO_CYC_FIELD, TOFPILOT_TO_CYC_ENUM, TOFPILOT_TO_CYC_ARRAY)         \
-  }                                                                                   \
-  void from_vendor(const tofpilot_msg_##Name& in, idl::Name* out) {                   \
-    FIELDS(TOFPILOT_FROM_CYC_FIELD, TOFPILOT_FROM_CYC_ENUM, TOFPILOT_FROM_CYC_ARRAY)   \
+  void to_vendor(const idl::Name& in, tofpilot_msg_##Name* out) {                    \
+    FIELDS(TOFPILOT_TO_CYC_FIELD, TOFPILOT_TO_CYC_ENUM, TOFPILOT_TO_CYC_ARRAY)       \
+  }                                                                                  \
+  void from_vendor(const tofpilot_msg_##Name& in, idl::Name* out) {                  \
+    FIELDS(TOFPILOT_FROM_CYC_FIELD, TOFPILOT_FROM_CYC_ENUM, TOFPILOT_FROM_CYC_ARRAY) \
   }
 TOFPILOT_MESSAGES(TOFPILOT_CYC_CONVERT)
 
 template <typename Neutral>
 struct CycTypes;
-#define TOFPILOT_CYC_TYPES(Name, snake, FIELDS)                                 \
-  template <>                                                                   \
-  struct CycTypes<idl::Name> {                                                  \
-    using Data = tofpilot_msg_##Name;                                           \
+#define TOFPILOT_CYC_TYPES(Name, snake, FIELDS)                                               \
+  template <>                                                                                 \
+  struct CycTypes<idl::Name> {                                                                \
+    using Data = tofpilot_msg_##Name;                                                         \
     static const dds_topic_descriptor_t* descriptor() { return &tofpilot_msg_##Name##_desc; } \
   };
 TOFPILOT_MESSAGES(TOFPILOT_CYC_TYPES)
@@ -64,8 +66,8 @@ class Qos {
   explicit Qos(const QosSpec& s) : q_(dds_create_qos()) {
     dds_qset_reliability(q_, s.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
                          DDS_MSECS(100));
-    dds_qset_durability(q_, s.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
-                                              : DDS_DURABILITY_VOLATILE);
+    dds_qset_durability(
+        q_, s.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
     dds_qset_history(q_, DDS_HISTORY_KEEP_LAST, s.depth);
     if (s.deadline) dds_qset_deadline(q_, DDS_MSECS(s.deadline->count()));
     if (s.liveliness_lease) {
@@ -88,8 +90,8 @@ struct AtomicStatus {
   std::atomic<std::uint32_t> alive_writers{0};
   std::atomic<std::uint64_t> liveliness_lost{0};
   EndpointStatus load() const {
-    return {matched.load(), incompatible_qos.load(), deadline_missed.load(),
-            alive_writers.load(), liveliness_lost.load()};
+    return {matched.load(), incompatible_qos.load(), deadline_missed.load(), alive_writers.load(),
+            liveliness_lost.load()};
   }
 };
 
@@ -99,10 +101,10 @@ class CycWriter final : public WriterBackend<Neutral> {
   CycWriter(dds_entity_t participant, dds_entity_t topic, const QosSpec& qos) {
     const Qos q(qos);
     dds_listener_t* l = dds_create_listener(this);
-    dds_lset_publication_matched(l, [](dds_entity_t, const dds_publication_matched_status_t s,
-                                       void* self) {
-      static_cast<CycWriter*>(self)->status_.matched = s.current_count;
-    });
+    dds_lset_publication_matched(
+        l, [](dds_entity_t, const dds_publication_matched_status_t s, void* self) {
+          static_cast<CycWriter*>(self)->status_.matched = s.current_count;
+        });
     dds_lset_offered_incompatible_qos(
         l, [](dds_entity_t, const dds_offered_incompatible_qos_status_t s, void* self) {
           static_cast<CycWriter*>(self)->status_.incompatible_qos = s.total_count;
@@ -248,16 +250,16 @@ class CycParticipant final : public ParticipantBackend {
     release_domain();
   }
 
-#define TOFPILOT_CYC_FACTORY(Name, snake, FIELDS)                                          \
-  std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& t,              \
-                                                          const idl::Name*) override {      \
-    return std::make_unique<CycWriter<idl::Name>>(participant_, topic<idl::Name>(t),        \
-                                                  qos_spec(t.qos));                         \
-  }                                                                                        \
-  std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& t,              \
-                                                          const idl::Name*) override {      \
-    return std::make_unique<CycReader<idl::Name>>(participant_, topic<idl::Name>(t),        \
-                                                  qos_spec(t.qos));                         \
+#define TOFPILOT_CYC_FACTORY(Name, snake, FIELDS)                                               \
+  std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& t, const idl::Name*) \
+      override {                                                                                \
+    return std::make_unique<CycWriter<idl::Name>>(participant_, topic<idl::Name>(t),            \
+                                                  qos_spec(t.qos));                             \
+  }                                                                                             \
+  std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& t, const idl::Name*) \
+      override {                                                                                \
+    return std::make_unique<CycReader<idl::Name>>(participant_, topic<idl::Name>(t),            \
+                                                  qos_spec(t.qos));                             \
   }
   TOFPILOT_MESSAGES(TOFPILOT_CYC_FACTORY)
 #undef TOFPILOT_CYC_FACTORY
@@ -284,7 +286,8 @@ class CycParticipant final : public ParticipantBackend {
                      " differs from the topic table's " + t.type_name);
     }
     const Qos q(qos_spec(t.qos));
-    const dds_entity_t topic = dds_create_topic(participant_, desc, t.name.c_str(), q.get(), nullptr);
+    const dds_entity_t topic =
+        dds_create_topic(participant_, desc, t.name.c_str(), q.get(), nullptr);
     if (topic < 0) {
       throw DdsError("cyclone: cannot create topic '" + t.name + "': " + error_text(topic));
     }

@@ -21,6 +21,7 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include "backend.hpp"
+
 #include "tofpilot/msg/avoidance_decisionPubSubTypes.h"
 #include "tofpilot/msg/commandPubSubTypes.h"
 #include "tofpilot/msg/depth_framePubSubTypes.h"
@@ -41,28 +42,28 @@ namespace frtps = eprosima::fastrtps::rtps;
 #define TOFPILOT_FROM_FAST_FIELD(type, name) out->name = in.name();
 #define TOFPILOT_FROM_FAST_ENUM(type, name) out->name = static_cast<idl::type>(in.name());
 #define TOFPILOT_FROM_FAST_ARRAY(type, name, size) out->name = in.name();
-#define TOFPILOT_FAST_CONVERT(Name, snake, FIELDS)                                     \
+#define TOFPILOT_FAST_CONVERT(Name, snake, FIELDS)                                      \
   void to_vendor(const idl::Name& in, tofpilot::msg::Name* out) {                       \
-    FIELDS(TOFPILOT_TO_FAST_FIELD, TOFPILOT_TO_FAST_ENUM, TOFPILOT_TO_FAST_ARRAY)        \
+    FIELDS(TOFPILOT_TO_FAST_FIELD, TOFPILOT_TO_FAST_ENUM, TOFPILOT_TO_FAST_ARRAY)       \
   }                                                                                     \
   void from_vendor(const tofpilot::msg::Name& in, idl::Name* out) {                     \
-    FIELDS(TOFPILOT_FROM_FAST_FIELD, TOFPILOT_FROM_FAST_ENUM, TOFPILOT_FROM_FAST_ARRAY)  \
+    FIELDS(TOFPILOT_FROM_FAST_FIELD, TOFPILOT_FROM_FAST_ENUM, TOFPILOT_FROM_FAST_ARRAY) \
   }
 TOFPILOT_MESSAGES(TOFPILOT_FAST_CONVERT)
 
 template <typename Neutral>
 struct FastTypes;
-#define TOFPILOT_FAST_TYPES(Name, snake, FIELDS)      \
-  template <>                                         \
-  struct FastTypes<idl::Name> {                       \
-    using Data = tofpilot::msg::Name;                 \
-    using PubSub = tofpilot::msg::Name##PubSubType;   \
+#define TOFPILOT_FAST_TYPES(Name, snake, FIELDS)    \
+  template <>                                       \
+  struct FastTypes<idl::Name> {                     \
+    using Data = tofpilot::msg::Name;               \
+    using PubSub = tofpilot::msg::Name##PubSubType; \
   };
 TOFPILOT_MESSAGES(TOFPILOT_FAST_TYPES)
 
 eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
   return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ms.count() / 1000),
-                          static_cast<std::uint32_t>((ms.count() % 1000) * 1000000));
+                                        static_cast<std::uint32_t>((ms.count() % 1000) * 1000000));
 }
 
 constexpr std::int32_t kMaxDrones = 1024;
@@ -94,8 +95,8 @@ struct AtomicStatus {
   std::atomic<std::uint32_t> alive_writers{0};
   std::atomic<std::uint64_t> liveliness_lost{0};
   EndpointStatus load() const {
-    return {matched.load(), incompatible_qos.load(), deadline_missed.load(),
-            alive_writers.load(), liveliness_lost.load()};
+    return {matched.load(), incompatible_qos.load(), deadline_missed.load(), alive_writers.load(),
+            liveliness_lost.load()};
   }
 };
 
@@ -251,16 +252,16 @@ class FastParticipant final : public ParticipantBackend {
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
 
-#define TOFPILOT_FAST_FACTORY(Name, snake, FIELDS)                                          \
-  std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& t,               \
-                                                          const idl::Name*) override {       \
-    return std::make_unique<FastWriter<idl::Name>>(                                         \
-        publisher_, topic<idl::Name>(t), qos_spec(t.qos));                                   \
-  }                                                                                         \
-  std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& t,               \
-                                                          const idl::Name*) override {       \
-    return std::make_unique<FastReader<idl::Name>>(                                         \
-        subscriber_, topic<idl::Name>(t), qos_spec(t.qos));                                  \
+#define TOFPILOT_FAST_FACTORY(Name, snake, FIELDS)                                              \
+  std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& t, const idl::Name*) \
+      override {                                                                                \
+    return std::make_unique<FastWriter<idl::Name>>(publisher_, topic<idl::Name>(t),             \
+                                                   qos_spec(t.qos));                            \
+  }                                                                                             \
+  std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& t, const idl::Name*) \
+      override {                                                                                \
+    return std::make_unique<FastReader<idl::Name>>(subscriber_, topic<idl::Name>(t),            \
+                                                   qos_spec(t.qos));                            \
   }
   TOFPILOT_MESSAGES(TOFPILOT_FAST_FACTORY)
 #undef TOFPILOT_FAST_FACTORY

@@ -41,8 +41,7 @@ QosSpec qos_spec(idl::QosProfile profile) noexcept {
   using std::chrono::milliseconds;
   switch (profile) {
     case idl::QosProfile::kSensor: return {false, false, 4, std::nullopt, std::nullopt};
-    case idl::QosProfile::kCommand:
-      return {true, false, 1, milliseconds(500), milliseconds(1000)};
+    case idl::QosProfile::kCommand: return {true, false, 1, milliseconds(500), milliseconds(1000)};
     case idl::QosProfile::kState: return {true, true, 1, std::nullopt, std::nullopt};
     case idl::QosProfile::kDecision: return {false, false, 4, std::nullopt, std::nullopt};
   }
@@ -128,17 +127,19 @@ std::optional<InvalidReason> validate(const idl::LinkStatus& m) noexcept {
 // ---- Writer -------------------------------------------------------------------------------
 
 template <typename Msg>
-Writer<Msg>::Writer(std::unique_ptr<detail::WriterBackend<Msg>> backend)
-    : backend_(std::move(backend)) {}
+Writer<Msg>::Writer(std::unique_ptr<detail::WriterBackend<Msg>> backend, bool validate)
+    : backend_(std::move(backend)), validate_(validate) {}
 
 template <typename Msg>
 Writer<Msg>::~Writer() = default;
 
 template <typename Msg>
 bool Writer<Msg>::write(const Msg& msg) {
-  if (const auto bad = validate(msg)) {
-    ++counters_.invalid[static_cast<std::size_t>(*bad)];
-    return false;
+  if (validate_) {
+    if (const auto bad = validate(msg)) {
+      ++counters_.invalid[static_cast<std::size_t>(*bad)];
+      return false;
+    }
   }
   if (!backend_->write(msg)) return false;
   ++counters_.passed;
@@ -296,26 +297,27 @@ namespace {
 
 template <typename Msg>
 constexpr idl::MessageKind kind_of() noexcept;
-#define TOFPILOT_KIND_OF(Name, snake, FIELDS)                          \
-  template <>                                                          \
-  constexpr idl::MessageKind kind_of<idl::Name>() noexcept {           \
-    return idl::MessageKind::k##Name;                                  \
+#define TOFPILOT_KIND_OF(Name, snake, FIELDS)                \
+  template <>                                                \
+  constexpr idl::MessageKind kind_of<idl::Name>() noexcept { \
+    return idl::MessageKind::k##Name;                        \
   }
 TOFPILOT_MESSAGES(TOFPILOT_KIND_OF)
 #undef TOFPILOT_KIND_OF
 
 template <typename Msg>
-detail::TopicSpec topic_spec(const std::string& name) {
+detail::TopicSpec topic_spec(const std::string& name, std::optional<idl::QosProfile> qos) {
   const idl::TopicInfo& base = idl::topic_of(kind_of<Msg>());
+  const idl::QosProfile profile = qos.value_or(base.qos);
   if (name.empty() || name == base.name) {
-    return {std::string(base.name), std::string(base.type_name), base.qos};
+    return {std::string(base.name), std::string(base.type_name), profile};
   }
   if (const auto t = idl::find_topic(name); t && t->kind != kind_of<Msg>()) {
     throw DdsError("topic '" + name + "' carries " + std::string(idl::to_string(t->kind)) +
                    ", not " + std::string(idl::to_string(kind_of<Msg>())));
   }
   // A custom name (tests, namespacing): same type and QoS as the table's topic of that type.
-  return {name, std::string(base.type_name), base.qos};
+  return {name, std::string(base.type_name), profile};
 }
 
 }  // namespace
@@ -324,22 +326,23 @@ template <typename Msg>
 std::unique_ptr<Writer<Msg>> Participant::create_writer(const WriterOptions& options) {
   const Msg* tag = nullptr;
   return std::make_unique<Writer<Msg>>(
-      backend_->create_writer(topic_spec<Msg>(options.topic), tag));
+      backend_->create_writer(topic_spec<Msg>(options.topic, options.qos), tag),
+      !options.skip_validation);
 }
 
 template <typename Msg>
 std::unique_ptr<Reader<Msg>> Participant::create_reader(const ReaderOptions& options) {
   const Msg* tag = nullptr;
   return std::make_unique<Reader<Msg>>(
-      backend_->create_reader(topic_spec<Msg>(options.topic), tag), options.drone);
+      backend_->create_reader(topic_spec<Msg>(options.topic, options.qos), tag), options.drone);
 }
 
-#define TOFPILOT_INSTANTIATE(Name, snake, FIELDS)                                           \
-  template class Writer<idl::Name>;                                                         \
-  template class Reader<idl::Name>;                                                         \
-  template std::unique_ptr<Writer<idl::Name>> Participant::create_writer<idl::Name>(        \
-      const WriterOptions&);                                                                \
-  template std::unique_ptr<Reader<idl::Name>> Participant::create_reader<idl::Name>(        \
+#define TOFPILOT_INSTANTIATE(Name, snake, FIELDS)                                    \
+  template class Writer<idl::Name>;                                                  \
+  template class Reader<idl::Name>;                                                  \
+  template std::unique_ptr<Writer<idl::Name>> Participant::create_writer<idl::Name>( \
+      const WriterOptions&);                                                         \
+  template std::unique_ptr<Reader<idl::Name>> Participant::create_reader<idl::Name>( \
       const ReaderOptions&);
 TOFPILOT_MESSAGES(TOFPILOT_INSTANTIATE)
 #undef TOFPILOT_INSTANTIATE

@@ -14,3 +14,6 @@ function(tofpilot_add_dds_test name)
   endif()
 endfunction()
 tofpilot_add_dds_test(interop_test)
+tofpilot_add_dds_test(qos_test)
+# No sockets: an ordinary unit test.
+tofpilot_add_gtest(SRC validation_test.cpp LINKLIBS tofpilot::dds)

@@ -2,13 +2,13 @@
 // The cross-vendor interop matrix: for every topic, a writer on {Fast DDS, Cyclone DDS} and a
 // reader on {Fast DDS, Cyclone DDS}, 32 keyed drones, every field compared exactly, values at
 // the limits of their types. Runs inside tools/netns-run (loopback only).
-#include <gtest/gtest.h>
-
 #include <chrono>
 #include <limits>
 #include <map>
 #include <random>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 #include "tofpilot/dds/participant.hpp"
 
@@ -25,9 +25,14 @@ T extreme(std::mt19937& rng) {
   if constexpr (std::is_same_v<T, bool>) {
     return rng() % 2 == 0;
   } else if constexpr (std::is_floating_point_v<T>) {
-    static const T values[] = {0.0f, -0.0f, std::numeric_limits<T>::max(),
-                               std::numeric_limits<T>::lowest(), std::numeric_limits<T>::min(),
-                               std::numeric_limits<T>::denorm_min(), 1.0f / 3.0f, -1e-7f};
+    static const T values[] = {0.0f,
+                               -0.0f,
+                               std::numeric_limits<T>::max(),
+                               std::numeric_limits<T>::lowest(),
+                               std::numeric_limits<T>::min(),
+                               std::numeric_limits<T>::denorm_min(),
+                               1.0f / 3.0f,
+                               -1e-7f};
     return values[rng() % 8];
   } else {
     switch (rng() % 4) {
@@ -43,13 +48,13 @@ T extreme(std::mt19937& rng) {
   m.name = static_cast<idl::type>(rng() % idl::enum_count<idl::type>());
 #define TOFPILOT_FILL_ARRAY(type, name, size) \
   for (auto& v : m.name) v = extreme<type>(rng);
-#define TOFPILOT_MAKE_SAMPLE(Name, snake, FIELDS)                                       \
-  idl::Name make_sample(const idl::Name*, std::uint16_t drone, std::mt19937& rng) {      \
-    idl::Name m{};                                                                       \
-    FIELDS(TOFPILOT_FILL_FIELD, TOFPILOT_FILL_ENUM, TOFPILOT_FILL_ARRAY)                 \
-    m.drone_id = drone;                                                                  \
-    make_valid(&m);                                                                      \
-    return m;                                                                            \
+#define TOFPILOT_MAKE_SAMPLE(Name, snake, FIELDS)                                   \
+  idl::Name make_sample(const idl::Name*, std::uint16_t drone, std::mt19937& rng) { \
+    idl::Name m{};                                                                  \
+    FIELDS(TOFPILOT_FILL_FIELD, TOFPILOT_FILL_ENUM, TOFPILOT_FILL_ARRAY)            \
+    m.drone_id = drone;                                                             \
+    make_valid(&m);                                                                 \
+    return m;                                                                       \
   }
 
 // Keep random samples inside what validation accepts (validation has its own test).
@@ -94,8 +99,8 @@ class InteropTest : public ::testing::TestWithParam<Pair> {
         std::string(idl::topic_of(kind()(static_cast<const Msg*>(nullptr))).name) + "_interop";
     auto pw = Participant::create({GetParam().writer, domain(), NetworkScope::kLocalhost, "w"});
     auto pr = Participant::create({GetParam().reader, domain(), NetworkScope::kLocalhost, "r"});
-    auto writer = pw->create_writer<Msg>({topic});
-    auto reader = pr->create_reader<Msg>({topic, std::nullopt});
+    auto writer = pw->create_writer<Msg>({.topic = topic, .qos = {}});
+    auto reader = pr->create_reader<Msg>({.topic = topic, .drone = {}, .qos = {}});
     // Discovery first: volatile topics drop what was written before a match.
     const auto deadline = std::chrono::steady_clock::now() + 10s;
     while ((writer->status().matched == 0 || reader->status().matched == 0) &&

@@ -13,24 +13,68 @@ namespace tofpilot::idl {
 
 enum class Sensor : std::uint8_t { kFront = 0, kBack = 1 };
 enum class FlightMode : std::uint8_t {
-  kLanded = 0, kTakingOff = 1, kFlying = 2, kLanding = 3, kCrashed = 4 };
+  kLanded = 0,
+  kTakingOff = 1,
+  kFlying = 2,
+  kLanding = 3,
+  kCrashed = 4
+};
 enum class BatteryState : std::uint8_t {
-  kOnBattery = 0, kCharging = 1, kCharged = 2, kLowPower = 3, kShutdown = 4 };
+  kOnBattery = 0,
+  kCharging = 1,
+  kCharged = 2,
+  kLowPower = 3,
+  kShutdown = 4
+};
 enum class CommandMode : std::uint8_t {
-  kIdle = 0, kTakeOff = 1, kVelocity = 2, kLand = 3, kEmergencyStop = 4 };
+  kIdle = 0,
+  kTakeOff = 1,
+  kVelocity = 2,
+  kLand = 3,
+  kEmergencyStop = 4
+};
 enum class DecisionBranch : std::uint8_t {
-  kNoTarget = 0, kFear, kGround, kCeiling, kDangerStop, kDangerSlow, kDangerMedium,
-  kCautionStop, kCautionMove, kOuter, kFar };
+  kNoTarget = 0,
+  kFear,
+  kGround,
+  kCeiling,
+  kDangerStop,
+  kDangerSlow,
+  kDangerMedium,
+  kCautionStop,
+  kCautionMove,
+  kOuter,
+  kFar
+};
 enum class LinkKind : std::uint8_t { kRadio = 0, kUdp = 1, kSimulator = 2 };
 
 /// Number of named values of each enum (valid values are 0..count-1).
-template <typename E> constexpr std::uint8_t enum_count() noexcept;
-template <> constexpr std::uint8_t enum_count<Sensor>() noexcept { return 2; }
-template <> constexpr std::uint8_t enum_count<FlightMode>() noexcept { return 5; }
-template <> constexpr std::uint8_t enum_count<BatteryState>() noexcept { return 5; }
-template <> constexpr std::uint8_t enum_count<CommandMode>() noexcept { return 5; }
-template <> constexpr std::uint8_t enum_count<DecisionBranch>() noexcept { return 11; }
-template <> constexpr std::uint8_t enum_count<LinkKind>() noexcept { return 3; }
+template <typename E>
+constexpr std::uint8_t enum_count() noexcept;
+template <>
+constexpr std::uint8_t enum_count<Sensor>() noexcept {
+  return 2;
+}
+template <>
+constexpr std::uint8_t enum_count<FlightMode>() noexcept {
+  return 5;
+}
+template <>
+constexpr std::uint8_t enum_count<BatteryState>() noexcept {
+  return 5;
+}
+template <>
+constexpr std::uint8_t enum_count<CommandMode>() noexcept {
+  return 5;
+}
+template <>
+constexpr std::uint8_t enum_count<DecisionBranch>() noexcept {
+  return 11;
+}
+template <>
+constexpr std::uint8_t enum_count<LinkKind>() noexcept {
+  return 3;
+}
 
 /// Stable lower-case names ("flying", "take_off", ...), for the topic tools; "?" if out of range.
 std::string_view to_string(Sensor v) noexcept;
@@ -43,10 +87,10 @@ std::string_view to_string(LinkKind v) noexcept;
 #define TOFPILOT_NEUTRAL_FIELD(type, name) type name{};
 #define TOFPILOT_NEUTRAL_ENUM(type, name) type name{};
 #define TOFPILOT_NEUTRAL_ARRAY(type, name, size) std::array<type, size> name{};
-#define TOFPILOT_NEUTRAL_STRUCT(Name, snake, FIELDS)                                       \
-  struct Name {                                                                            \
-    FIELDS(TOFPILOT_NEUTRAL_FIELD, TOFPILOT_NEUTRAL_ENUM, TOFPILOT_NEUTRAL_ARRAY)          \
-    friend bool operator==(const Name&, const Name&) = default;                            \
+#define TOFPILOT_NEUTRAL_STRUCT(Name, snake, FIELDS)                              \
+  struct Name {                                                                   \
+    FIELDS(TOFPILOT_NEUTRAL_FIELD, TOFPILOT_NEUTRAL_ENUM, TOFPILOT_NEUTRAL_ARRAY) \
+    friend bool operator==(const Name&, const Name&) = default;                   \
   };
 TOFPILOT_MESSAGES(TOFPILOT_NEUTRAL_STRUCT)
 #undef TOFPILOT_NEUTRAL_STRUCT

@@ -13,7 +13,12 @@ namespace tofpilot::idl {
 
 /// Which message a topic carries.
 enum class MessageKind : std::uint8_t {
-  kDepthFrame, kDroneState, kCommand, kAvoidanceDecision, kLinkStatus };
+  kDepthFrame,
+  kDroneState,
+  kCommand,
+  kAvoidanceDecision,
+  kLinkStatus
+};
 
 /// QoS classes, identical in both vendors (docs/topics.md):
 ///   sensor   best-effort, volatile, keep-last 4          high-rate streams: newest wins
@@ -25,11 +30,11 @@ enum class MessageKind : std::uint8_t {
 enum class QosProfile : std::uint8_t { kSensor, kCommand, kState, kDecision };
 
 struct TopicInfo {
-  std::string_view name;       ///< DDS topic name
+  std::string_view name;  ///< DDS topic name
   MessageKind kind;
   std::string_view type_name;  ///< DDS type name, from the IDL module path
   QosProfile qos;
-  double nominal_rate_hz;      ///< per drone
+  double nominal_rate_hz;  ///< per drone
   std::string_view description;
 };
 

@@ -47,11 +47,11 @@ class DdsError : public std::runtime_error {
 
 /// Why a sample was rejected by validation.
 enum class InvalidReason : std::uint8_t {
-  kBadResolution,     ///< DepthFrame.resolution not 4 or 8
-  kZonesOutOfRange,   ///< DepthFrame data set beyond resolution^2 zones
-  kNonFinite,         ///< a float field is NaN or infinite
-  kBadEnum,           ///< an enum field outside its named values
-  kOutOfRange,        ///< a field outside its documented range (percentages, box rows, ...)
+  kBadResolution,    ///< DepthFrame.resolution not 4 or 8
+  kZonesOutOfRange,  ///< DepthFrame data set beyond resolution^2 zones
+  kNonFinite,        ///< a float field is NaN or infinite
+  kBadEnum,          ///< an enum field outside its named values
+  kOutOfRange,       ///< a field outside its documented range (percentages, box rows, ...)
 };
 inline constexpr std::size_t kInvalidReasonCount = 5;
 [[nodiscard]] std::string_view to_string(InvalidReason r) noexcept;
@@ -65,16 +65,16 @@ inline constexpr std::size_t kInvalidReasonCount = 5;
 
 /// What an endpoint has seen from the middleware.
 struct EndpointStatus {
-  std::uint32_t matched = 0;            ///< remote endpoints currently matched
-  std::uint64_t incompatible_qos = 0;   ///< remote endpoints rejected for QoS (reported, not silent)
-  std::uint64_t deadline_missed = 0;    ///< command topics: a sender (or this writer) was late
-  std::uint32_t alive_writers = 0;      ///< readers: writers currently alive (liveliness)
-  std::uint64_t liveliness_lost = 0;    ///< readers: writers that stopped asserting liveliness
+  std::uint32_t matched = 0;           ///< remote endpoints currently matched
+  std::uint64_t incompatible_qos = 0;  ///< remote endpoints rejected for QoS (reported, not silent)
+  std::uint64_t deadline_missed = 0;   ///< command topics: a sender (or this writer) was late
+  std::uint32_t alive_writers = 0;     ///< readers: writers currently alive (liveliness)
+  std::uint64_t liveliness_lost = 0;   ///< readers: writers that stopped asserting liveliness
 };
 
 struct SampleCounters {
-  std::uint64_t passed = 0;                               ///< written / delivered
-  std::uint64_t filtered = 0;                             ///< readers: other drones
+  std::uint64_t passed = 0;                                  ///< written / delivered
+  std::uint64_t filtered = 0;                                ///< readers: other drones
   std::array<std::uint64_t, kInvalidReasonCount> invalid{};  ///< dropped, per reason
   [[nodiscard]] std::uint64_t invalid_total() const noexcept {
     std::uint64_t n = 0;
@@ -84,12 +84,17 @@ struct SampleCounters {
 };
 
 struct WriterOptions {
-  std::string topic;  ///< empty: the table's topic for the message type
+  std::string topic;                   ///< empty: the table's topic for the message type
+  std::optional<idl::QosProfile> qos;  ///< empty: the table's QoS for the topic
+  /// Publish samples as given, without validation. Only for testing receivers against a
+  /// misbehaving sender; never in components.
+  bool skip_validation = false;
 };
 
 struct ReaderOptions {
   std::string topic;                   ///< empty: the table's topic for the message type
   std::optional<std::uint16_t> drone;  ///< only this drone's samples
+  std::optional<idl::QosProfile> qos;  ///< empty: the table's QoS for the topic
 };
 
 namespace detail {
@@ -103,7 +108,7 @@ class ParticipantBackend;
 template <typename Msg>
 class Writer {
  public:
-  explicit Writer(std::unique_ptr<detail::WriterBackend<Msg>> backend);
+  Writer(std::unique_ptr<detail::WriterBackend<Msg>> backend, bool validate);
   ~Writer();
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -114,6 +119,7 @@ class Writer {
 
  private:
   std::unique_ptr<detail::WriterBackend<Msg>> backend_;
+  bool validate_;
   SampleCounters counters_;
 };
 
