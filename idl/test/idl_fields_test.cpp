@@ -2,13 +2,13 @@
 // The IDL files are the contract; message_fields.hpp lists the same fields for the neutral
 // structs and both vendor converters. This test parses every IDL struct and requires the same
 // fields, in the same order, with the same types, array sizes and key.
-#include <gtest/gtest.h>
-
 #include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "tofpilot/idl/messages.hpp"
 #include "tofpilot/idl/topics.hpp"
@@ -46,11 +46,11 @@ std::string idl_type() {
 #define TOFPILOT_LIST_FIELD(type, name) out.push_back({idl_type<type>(), #name, 0});
 #define TOFPILOT_LIST_ENUM(type, name) out.push_back({"uint8", #name, 0});
 #define TOFPILOT_LIST_ARRAY(type, name, size) out.push_back({idl_type<type>(), #name, size});
-#define TOFPILOT_LIST(Name, snake, FIELDS)                                        \
-  std::vector<Field> listed_##snake() {                                           \
-    std::vector<Field> out;                                                       \
-    FIELDS(TOFPILOT_LIST_FIELD, TOFPILOT_LIST_ENUM, TOFPILOT_LIST_ARRAY)          \
-    return out;                                                                   \
+#define TOFPILOT_LIST(Name, snake, FIELDS)                               \
+  std::vector<Field> listed_##snake() {                                  \
+    std::vector<Field> out;                                              \
+    FIELDS(TOFPILOT_LIST_FIELD, TOFPILOT_LIST_ENUM, TOFPILOT_LIST_ARRAY) \
+    return out;                                                          \
   }
 TOFPILOT_MESSAGES(TOFPILOT_LIST)
 
@@ -69,7 +69,8 @@ Parsed parse_idl(const std::string& file) {
   std::string text = std::regex_replace(buf.str(), std::regex("//[^\n]*"), "");
   Parsed p;
   std::smatch m;
-  EXPECT_TRUE(std::regex_search(text, m, std::regex(R"(module\s+tofpilot\s*\{\s*module\s+msg\s*\{)")))
+  EXPECT_TRUE(
+      std::regex_search(text, m, std::regex(R"(module\s+tofpilot\s*\{\s*module\s+msg\s*\{)")))
       << file << ": types must live in module tofpilot::msg";
   if (std::regex_search(text, m, std::regex(R"((@final)?\s*struct\s+(\w+)\s*\{([^}]*)\})"))) {
     p.final_annotation = m[1].matched;
@@ -86,13 +87,13 @@ Parsed parse_idl(const std::string& file) {
   return p;
 }
 
-#define TOFPILOT_CHECK(Name, snake, FIELDS)                                                 \
-  TEST(IdlFieldsTest, Name##MatchesItsIdl) {                                                \
-    const Parsed p = parse_idl(#snake ".idl");                                              \
-    EXPECT_EQ(p.struct_name, #Name);                                                        \
-    EXPECT_TRUE(p.final_annotation) << "cross-vendor rule: @final";                         \
-    EXPECT_EQ(p.key, "drone_id") << "every topic is keyed by drone_id";                     \
-    EXPECT_EQ(p.fields, listed_##snake());                                                  \
+#define TOFPILOT_CHECK(Name, snake, FIELDS)                                                    \
+  TEST(IdlFieldsTest, Name##MatchesItsIdl) {                                                   \
+    const Parsed p = parse_idl(#snake ".idl");                                                 \
+    EXPECT_EQ(p.struct_name, #Name);                                                           \
+    EXPECT_TRUE(p.final_annotation) << "cross-vendor rule: @final";                            \
+    EXPECT_EQ(p.key, "drone_id") << "every topic is keyed by drone_id";                        \
+    EXPECT_EQ(p.fields, listed_##snake());                                                     \
     EXPECT_EQ(std::string(topic_of(MessageKind::k##Name).type_name), "tofpilot::msg::" #Name); \
   }
 TOFPILOT_MESSAGES(TOFPILOT_CHECK)

@@ -3,7 +3,8 @@
 // own from its apps/ directory.
 #include <CLI/CLI.hpp>
 
-#include "commands.hpp"  // onboard/apps
+#include "../../idl/dds/apps/commands.hpp"
+#include "../../onboard/apps/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(TOFPILOT_VERSION));
   int exit_code = 0;
   tofpilot::onboard::cli::add_commands(app, &exit_code);
+  tofpilot::dds::cli::add_commands(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

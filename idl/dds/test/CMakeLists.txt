@@ -17,3 +17,7 @@ tofpilot_add_dds_test(interop_test)
 tofpilot_add_dds_test(qos_test)
 # No sockets: an ordinary unit test.
 tofpilot_add_gtest(SRC validation_test.cpp LINKLIBS tofpilot::dds)
+tofpilot_add_dds_test(topic_cli_test)
+target_link_libraries(topic_cli_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(topic_cli_test PRIVATE TOFPILOT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(topic_cli_test tofpilot)

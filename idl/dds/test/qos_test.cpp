@@ -2,12 +2,12 @@
 // Behaviour the topic table's QoS promises, on both vendors and across them: late joiners,
 // deadline and liveliness for commands, reported QoS mismatches, validation drops, drone
 // filtering and listener-style reads. Runs inside tools/netns-run (loopback only).
-#include <gtest/gtest.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 #include "tofpilot/dds/participant.hpp"
 
@@ -42,8 +42,8 @@ bool eventually(F&& done, std::chrono::milliseconds limit = 5000ms) {
 // and volatile samples written in between are (correctly) not delivered.
 template <typename W, typename R>
 bool matched(const W& writer, const R& reader) {
-  return eventually(
-      [&] { return writer->status().matched >= 1 && reader->status().matched >= 1; }, 10000ms);
+  return eventually([&] { return writer->status().matched >= 1 && reader->status().matched >= 1; },
+                    10000ms);
 }
 
 class QosTest : public ::testing::TestWithParam<Pair> {
@@ -141,8 +141,8 @@ TEST_P(QosTest, DeadCommandSenderLosesLiveliness) {
 TEST_P(QosTest, IncompatibleQosIsReportedNotSilent) {
   // GIVEN a best-effort depth writer and a reader that insists on reliable delivery
   auto writer = w_->create_writer<idl::DepthFrame>();
-  auto reader =
-      r_->create_reader<idl::DepthFrame>({.topic = {}, .drone = {}, .qos = idl::QosProfile::kState});
+  auto reader = r_->create_reader<idl::DepthFrame>(
+      {.topic = {}, .drone = {}, .qos = idl::QosProfile::kState});
   // THEN they never match, and both sides count the incompatibility
   EXPECT_TRUE(eventually([&] { return reader->status().incompatible_qos >= 1; }));
   EXPECT_EQ(reader->status().matched, 0u);

@@ -1,0 +1,13 @@
+// SPDX-License-Identifier: Apache-2.0
+// Subcommands the DDS layer contributes to the `tofpilot` CLI: `topic list|echo|hz|pub`.
+#pragma once
+
+namespace CLI {
+class App;
+}
+
+namespace tofpilot::dds::cli {
+
+void add_commands(CLI::App& app, int* exit_code);
+
+}  // namespace tofpilot::dds::cli

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: Apache-2.0
+// `tofpilot topic` as a user runs it, across vendors. The test binary runs inside
+// tools/netns-run, so the processes it starts share a loopback-only namespace.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+const std::string kTofpilot = std::string(TOFPILOT_BIN_DIR) + "/tofpilot";
+
+struct Result {
+  int exit_code;
+  std::string output;
+};
+
+// Runs a command, capturing stdout and stderr.
+Result run(const std::string& args) {
+  FILE* p = popen((kTofpilot + " " + args + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+struct Pair {
+  const char* pub;
+  const char* echo;
+};
+
+class TopicCliTest : public ::testing::TestWithParam<Pair> {};
+
+TEST_P(TopicCliTest, PubOnOneVendorIsEchoedOnTheOther) {
+  const auto [pub_vendor, echo_vendor] = GetParam();
+  const std::string domain = std::to_string(60 + (pub_vendor[0] == 'c') * 2 + (echo_vendor[0] == 'c'));
+  // The echo runs first and exits after its first sample; pub waits for its reader to match.
+  FILE* echo = popen((kTofpilot + " topic echo tofpilot/command --once --json --timeout 20 --dds " +
+                      echo_vendor + " --domain " + domain + " 2>&1")
+                         .c_str(),
+                     "r");
+  ASSERT_NE(echo, nullptr);
+  const Result pub = run("topic pub tofpilot/command '{mode: velocity, vx_mps: 0.3, z_m: 0.5}' "
+                         "--drone 7 --times 30 --rate 20 --wait-matching 15 --dds " +
+                         std::string(pub_vendor) + " --domain " + domain);
+  EXPECT_EQ(pub.exit_code, 0) << pub.output;
+  std::string line;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, echo) != nullptr) line += buf;
+  const int status = pclose(echo);
+  ASSERT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << line;
+  const auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["drone_id"], 7);
+  EXPECT_EQ(j["mode"], "velocity");
+  EXPECT_DOUBLE_EQ(j["vx_mps"].get<double>(), 0.3);
+  EXPECT_DOUBLE_EQ(j["z_m"].get<double>(), 0.5);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllVendorPairs, TopicCliTest,
+                         ::testing::Values(Pair{"fastdds", "fastdds"}, Pair{"fastdds", "cyclone"},
+                                           Pair{"cyclone", "fastdds"}, Pair{"cyclone", "cyclone"}),
+                         [](const ::testing::TestParamInfo<Pair>& param_info) {
+                           return std::string(param_info.param.pub) + "_to_" +
+                                  param_info.param.echo;
+                         });
+
+TEST(TopicCliErrorsTest, BadInputIsRejectedWithTheFieldNamed) {
+  Result r = run("topic pub tofpilot/command '{mode: fly}' --once");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("field 'mode': unknown value 'fly'"), std::string::npos) << r.output;
+  r = run("topic pub tofpilot/command '{vxmps: 1}' --once");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown field 'vxmps'"), std::string::npos) << r.output;
+  r = run("topic pub tofpilot/link '{quality_pct: 300}' --once");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
+  r = run("topic pub tofpilot/depth '{resolution: 6}' --once");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("bad_resolution"), std::string::npos) << r.output;
+  r = run("topic echo tofpilot/nope --once");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("unknown topic 'tofpilot/nope'"), std::string::npos) << r.output;
+}
+
+TEST(TopicCliErrorsTest, EchoTimesOutWhenNothingIsPublished) {
+  const Result r = run("topic echo tofpilot/state --timeout 1 --domain 77");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("nothing on 'tofpilot/state' within 1 s"), std::string::npos) << r.output;
+}
+
+}  // namespace
