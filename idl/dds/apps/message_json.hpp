@@ -3,9 +3,10 @@
 // JSON text (for `topic pub`), generated from the one field list. Host only.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "tofpilot/idl/messages.hpp"
 #include "tofpilot/idl/topics.hpp"

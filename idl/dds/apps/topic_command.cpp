@@ -1,7 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
 // `tofpilot topic ...`, modelled on `ros2 topic`.
-#include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -9,11 +7,15 @@
 #include <csignal>
 #include <deque>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <thread>
 
+#include <CLI/CLI.hpp>
+
 #include "commands.hpp"
 #include "message_json.hpp"
+
 #include "tofpilot/dds/participant.hpp"
 
 namespace tofpilot::dds::cli {
@@ -70,6 +72,54 @@ const idl::TopicInfo& resolve_topic(const std::string& name) {
   throw CLI::ValidationError("topic", "unknown topic '" + name + "'; tofpilot topics:" + known);
 }
 
+// ---- list -----------------------------------------------------------------------------------
+
+struct ListOptions {
+  CommonOptions common;
+  double wait_s = 2.0;
+  bool all = false;
+};
+
+int run_list(const ListOptions& o) {
+  auto participant = make_participant(o.common, "list");
+  install_signal_handlers();
+  // Discovery takes a moment; there is no daemon to ask (unlike ros2).
+  const auto end = Clock::now() + std::chrono::duration<double>(o.wait_s);
+  while (Clock::now() < end && !g_stop) std::this_thread::sleep_for(50ms);
+  struct Row {
+    std::string type;
+    std::map<std::string, int> writers;  // vendor -> count
+    std::map<std::string, int> readers;
+  };
+  std::map<std::string, Row> rows;
+  for (const auto& e : participant->discovered_endpoints()) {
+    if (!o.all && !idl::find_topic(e.topic)) continue;
+    Row& r = rows[e.topic];
+    r.type = e.type_name;
+    ++(e.is_writer ? r.writers : r.readers)[e.vendor];
+  }
+  const auto describe = [](const std::map<std::string, int>& m, const char* what) {
+    int n = 0;
+    std::string vendors;
+    for (const auto& [v, c] : m) {
+      n += c;
+      vendors += (vendors.empty() ? "" : ", ") + v + (c > 1 ? " x" + std::to_string(c) : "");
+    }
+    return std::to_string(n) + " " + what + (n == 1 ? "" : "s") +
+           (vendors.empty() ? "" : " (" + vendors + ")");
+  };
+  for (const auto& [topic, r] : rows) {
+    std::cout << topic << " [" << r.type << "]  " << describe(r.writers, "writer") << ", "
+              << describe(r.readers, "reader") << "\n";
+  }
+  if (rows.empty()) {
+    std::cerr << "tofpilot topic list: no " << (o.all ? "" : "tofpilot ")
+              << "topics seen on domain " << o.common.domain << " within " << o.wait_s << " s ("
+              << o.common.network << ")\n";
+  }
+  return 0;
+}
+
 // ---- echo -----------------------------------------------------------------------------------
 
 struct EchoOptions {
@@ -86,8 +136,8 @@ int run_echo(const EchoOptions& o) {
   auto participant = make_participant(o.common, "echo");
   install_signal_handlers();
   return with_message_type(t.kind, [&]<typename Msg>() {
-    auto reader = participant->create_reader<Msg>({.topic = std::string(t.name), .drone = o.drone,
-                                                   .qos = {}});
+    auto reader = participant->create_reader<Msg>(
+        {.topic = std::string(t.name), .drone = o.drone, .qos = {}});
     const auto start = Clock::now();
     std::vector<Msg> batch;
     std::size_t printed = 0;
@@ -132,8 +182,8 @@ int run_hz(const HzOptions& o) {
   auto participant = make_participant(o.common, "hz");
   install_signal_handlers();
   return with_message_type(t.kind, [&]<typename Msg>() {
-    auto reader = participant->create_reader<Msg>({.topic = std::string(t.name), .drone = o.drone,
-                                                   .qos = {}});
+    auto reader = participant->create_reader<Msg>(
+        {.topic = std::string(t.name), .drone = o.drone, .qos = {}});
     std::mutex mutex;
     std::deque<Clock::time_point> arrivals;
     reader->on_sample([&](const Msg&) {
@@ -202,8 +252,8 @@ int run_pub(const PubOptions& o) {
     }
     if (o.drone) msg.drone_id = *o.drone;
     if (const auto bad = validate(msg)) {
-      std::cerr << "tofpilot topic pub: the " << t.type_name << " is invalid ("
-                << to_string(*bad) << "); see docs/topics.md#validation\n";
+      std::cerr << "tofpilot topic pub: the " << t.type_name << " is invalid (" << to_string(*bad)
+                << "); see docs/topics.md#validation\n";
       return 2;
     }
     auto participant = make_participant(o.common, "pub");
@@ -231,7 +281,8 @@ int run_pub(const PubOptions& o) {
       }
       next += std::chrono::duration_cast<Clock::duration>(period);
       if (total == 0 || n + 1 < total) {
-        while (Clock::now() < next && !g_stop) std::this_thread::sleep_until(std::min(next, Clock::now() + 100ms));
+        while (Clock::now() < next && !g_stop)
+          std::this_thread::sleep_until(std::min(next, Clock::now() + 100ms));
       }
     }
     // Reliable samples need a moment to be acknowledged before the participant goes away.
@@ -255,8 +306,8 @@ void guarded(int* exit_code, const char* what, F&& f) {
 }  // namespace
 
 void add_commands(CLI::App& app, int* exit_code) {
-  CLI::App* topic = app.add_subcommand(
-      "topic", "Inspect and publish tofpilot DDS topics (like 'ros2 topic')");
+  CLI::App* topic =
+      app.add_subcommand("topic", "Inspect and publish tofpilot DDS topics (like 'ros2 topic')");
   topic->require_subcommand(1);
   std::string names;
   for (const auto& t : idl::kTopics) {
@@ -265,6 +316,14 @@ void add_commands(CLI::App& app, int* exit_code) {
   }
   topic->footer("Topics:\n" + names +
                 "All traffic stays on 127.0.0.1 unless --network lan is given.");
+
+  auto list = std::make_shared<ListOptions>();
+  CLI::App* l = topic->add_subcommand(
+      "list", "Topics seen on the domain, with their types and the vendors of their endpoints");
+  l->add_option("--wait", list->wait_s, "Seconds of discovery before printing")->default_str("2");
+  l->add_flag("-a,--all", list->all, "Also topics that are not in tofpilot's table");
+  add_common(l, &list->common);
+  l->callback([list, exit_code] { guarded(exit_code, "list", [&] { return run_list(*list); }); });
 
   auto echo = std::make_shared<EchoOptions>();
   CLI::App* e = topic->add_subcommand("echo", "Print the samples of a topic");

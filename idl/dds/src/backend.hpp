@@ -48,9 +48,13 @@ class ReaderBackend {
   [[nodiscard]] virtual EndpointStatus status() const = 0;
 };
 
+/// RTPS vendor ids (the first two bytes of a GUID prefix by convention, and PID_VENDORID).
+std::string vendor_name(std::uint8_t hi, std::uint8_t lo);
+
 class ParticipantBackend {
  public:
   virtual ~ParticipantBackend() = default;
+  [[nodiscard]] virtual std::vector<DiscoveredEndpoint> discovered_endpoints() = 0;
 #define TOFPILOT_BACKEND_FACTORY(Name, snake, FIELDS)                                        \
   virtual std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& topic,    \
                                                                   const idl::Name* tag) = 0; \

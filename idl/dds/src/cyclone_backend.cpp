@@ -3,6 +3,7 @@
 // generated idlc types).
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <map>
 #include <mutex>
 
@@ -243,6 +244,7 @@ class CycParticipant final : public ParticipantBackend {
       throw DdsError("cyclone: cannot create a participant on domain " +
                      std::to_string(domain_id_) + ": " + error_text(participant_));
     }
+    (void)dds_get_guid(participant_, &own_guid_);
   }
 
   ~CycParticipant() override {
@@ -264,7 +266,37 @@ class CycParticipant final : public ParticipantBackend {
   TOFPILOT_MESSAGES(TOFPILOT_CYC_FACTORY)
 #undef TOFPILOT_CYC_FACTORY
 
+  std::vector<DiscoveredEndpoint> discovered_endpoints() override {
+    std::vector<DiscoveredEndpoint> out;
+    read_builtin(DDS_BUILTIN_TOPIC_DCPSPUBLICATION, true, &publications_, &out);
+    read_builtin(DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, false, &subscriptions_, &out);
+    return out;
+  }
+
  private:
+  // The built-in topics hold every endpoint discovered so far (whenever the reader was
+  // created); read, not take, so each call sees the whole current set.
+  void read_builtin(dds_entity_t topic, bool writers, dds_entity_t* reader,
+                    std::vector<DiscoveredEndpoint>* out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (*reader == 0) *reader = dds_create_reader(participant_, topic, nullptr, nullptr);
+    if (*reader < 0) return;
+    constexpr std::size_t kBatch = 64;
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    const dds_return_t n =
+        dds_read_mask(*reader, samples, infos, kBatch, kBatch,
+                      DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      if (std::memcmp(e->participant_key.v, own_guid_.v, 12) == 0) continue;  // ours
+      out->push_back({e->topic_name, e->type_name, writers,
+                      vendor_name(e->participant_key.v[0], e->participant_key.v[1])});
+    }
+    if (n > 0) dds_return_loan(*reader, samples, n);
+  }
+
   void release_domain() {
     DomainRegistry& reg = registry();
     std::lock_guard<std::mutex> lock(reg.mutex);
@@ -297,6 +329,9 @@ class CycParticipant final : public ParticipantBackend {
 
   std::uint32_t domain_id_;
   dds_entity_t participant_ = 0;
+  dds_guid_t own_guid_{};
+  dds_entity_t publications_ = 0;
+  dds_entity_t subscriptions_ = 0;
   std::mutex mutex_;
   std::map<std::string, dds_entity_t> topics_;
 };

@@ -8,6 +8,7 @@
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -206,7 +207,7 @@ class FastReader final : public ReaderBackend<Neutral>, public fdds::DataReaderL
   AtomicStatus status_;
 };
 
-class FastParticipant final : public ParticipantBackend {
+class FastParticipant final : public ParticipantBackend, public fdds::DomainParticipantListener {
  public:
   explicit FastParticipant(const ParticipantConfig& config) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -235,7 +236,8 @@ class FastParticipant final : public ParticipantBackend {
       q.wire_protocol().default_multicast_locator_list.clear();
       q.wire_protocol().default_unicast_locator_list.push_back(loopback);
     }
-    participant_ = factory->create_participant(config.domain_id, q);
+    // Discovery callbacks only (StatusMask::none): endpoints keep their own listeners.
+    participant_ = factory->create_participant(config.domain_id, q, this, fdds::StatusMask::none());
     if (participant_ == nullptr) {
       throw DdsError("fastdds: cannot create a participant on domain " +
                      std::to_string(config.domain_id));
@@ -248,6 +250,7 @@ class FastParticipant final : public ParticipantBackend {
   }
 
   ~FastParticipant() override {
+    participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
@@ -265,6 +268,54 @@ class FastParticipant final : public ParticipantBackend {
   }
   TOFPILOT_MESSAGES(TOFPILOT_FAST_FACTORY)
 #undef TOFPILOT_FAST_FACTORY
+
+  std::vector<DiscoveredEndpoint> discovered_endpoints() override {
+    std::lock_guard<std::mutex> lock(discovery_mutex_);
+    std::vector<DiscoveredEndpoint> out;
+    for (const auto& [guid, e] : endpoints_) {
+      DiscoveredEndpoint d = e;
+      const auto it = vendors_.find(guid.guidPrefix);
+      d.vendor = it != vendors_.end()
+                     ? it->second
+                     : vendor_name(guid.guidPrefix.value[0], guid.guidPrefix.value[1]);
+      out.push_back(d);
+    }
+    return out;
+  }
+
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                frtps::ParticipantDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(discovery_mutex_);
+    const auto& prefix = info.info.m_guid.guidPrefix;
+    if (info.status == frtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
+      vendors_[prefix] = vendor_name(info.info.m_VendorId[0], info.info.m_VendorId[1]);
+    } else if (info.status != frtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT) {
+      vendors_.erase(prefix);
+      for (auto it = endpoints_.begin(); it != endpoints_.end();) {
+        it = it->first.guidPrefix == prefix ? endpoints_.erase(it) : std::next(it);
+      }
+    }
+  }
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              frtps::WriterDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(discovery_mutex_);
+    if (info.status == frtps::WriterDiscoveryInfo::DISCOVERED_WRITER) {
+      endpoints_[info.info.guid()] = {info.info.topicName().to_string(),
+                                      info.info.typeName().to_string(), true, ""};
+    } else if (info.status == frtps::WriterDiscoveryInfo::REMOVED_WRITER) {
+      endpoints_.erase(info.info.guid());
+    }
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               frtps::ReaderDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lock(discovery_mutex_);
+    if (info.status == frtps::ReaderDiscoveryInfo::DISCOVERED_READER) {
+      endpoints_[info.info.guid()] = {info.info.topicName().to_string(),
+                                      info.info.typeName().to_string(), false, ""};
+    } else if (info.status == frtps::ReaderDiscoveryInfo::REMOVED_READER) {
+      endpoints_.erase(info.info.guid());
+    }
+  }
 
  private:
   template <typename Neutral>
@@ -290,6 +341,9 @@ class FastParticipant final : public ParticipantBackend {
   fdds::Subscriber* subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, fdds::Topic*> topics_;
+  std::mutex discovery_mutex_;
+  std::map<frtps::GUID_t, DiscoveredEndpoint> endpoints_;
+  std::map<frtps::GuidPrefix_t, std::string> vendors_;
 };
 
 }  // namespace

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tofpilot/dds/participant.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <mutex>
 
 #include "backend.hpp"
@@ -36,6 +38,14 @@ std::string_view to_string(InvalidReason r) noexcept {
 }
 
 namespace detail {
+
+std::string vendor_name(std::uint8_t hi, std::uint8_t lo) {
+  if (hi == 0x01 && lo == 0x0F) return "fastdds";
+  if (hi == 0x01 && lo == 0x10) return "cyclone";
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%02x.%02x", hi, lo);
+  return buf;
+}
 
 QosSpec qos_spec(idl::QosProfile profile) noexcept {
   using std::chrono::milliseconds;
@@ -286,6 +296,12 @@ Participant::Participant(ParticipantConfig config,
     : config_(std::move(config)), backend_(std::move(backend)) {}
 
 Participant::~Participant() = default;
+
+std::vector<DiscoveredEndpoint> Participant::discovered_endpoints() const {
+  auto v = backend_->discovered_endpoints();
+  std::sort(v.begin(), v.end());
+  return v;
+}
 
 std::unique_ptr<Participant> Participant::create(const ParticipantConfig& config) {
   auto backend = config.vendor == Vendor::kFastDds ? detail::make_fastdds_backend(config)

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // `tofpilot topic` as a user runs it, across vendors. The test binary runs inside
 // tools/netns-run, so the processes it starts share a loopback-only namespace.
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-
 #include <cstdio>
-#include <nlohmann/json.hpp>
 #include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
 
 namespace {
 
@@ -36,16 +36,18 @@ class TopicCliTest : public ::testing::TestWithParam<Pair> {};
 
 TEST_P(TopicCliTest, PubOnOneVendorIsEchoedOnTheOther) {
   const auto [pub_vendor, echo_vendor] = GetParam();
-  const std::string domain = std::to_string(60 + (pub_vendor[0] == 'c') * 2 + (echo_vendor[0] == 'c'));
+  const std::string domain =
+      std::to_string(60 + (pub_vendor[0] == 'c') * 2 + (echo_vendor[0] == 'c'));
   // The echo runs first and exits after its first sample; pub waits for its reader to match.
   FILE* echo = popen((kTofpilot + " topic echo tofpilot/command --once --json --timeout 20 --dds " +
                       echo_vendor + " --domain " + domain + " 2>&1")
                          .c_str(),
                      "r");
   ASSERT_NE(echo, nullptr);
-  const Result pub = run("topic pub tofpilot/command '{mode: velocity, vx_mps: 0.3, z_m: 0.5}' "
-                         "--drone 7 --times 30 --rate 20 --wait-matching 15 --dds " +
-                         std::string(pub_vendor) + " --domain " + domain);
+  const Result pub =
+      run("topic pub tofpilot/command '{mode: velocity, vx_mps: 0.3, z_m: 0.5}' "
+          "--drone 7 --times 30 --rate 20 --wait-matching 15 --dds " +
+          std::string(pub_vendor) + " --domain " + domain);
   EXPECT_EQ(pub.exit_code, 0) << pub.output;
   std::string line;
   char buf[4096];
@@ -66,6 +68,29 @@ INSTANTIATE_TEST_SUITE_P(AllVendorPairs, TopicCliTest,
                            return std::string(param_info.param.pub) + "_to_" +
                                   param_info.param.echo;
                          });
+
+TEST_P(TopicCliTest, ListShowsTheOtherVendorsEndpointsWithTheirVendor) {
+  const auto [pub_vendor, list_vendor] = GetParam();
+  const std::string domain =
+      std::to_string(70 + (pub_vendor[0] == 'c') * 2 + (list_vendor[0] == 'c'));
+  // A publisher that stays up for ~8 s (2 s waiting for a reader that never comes, then 120
+  // samples at 20 Hz) while list runs its 4 s of discovery (cross-vendor discovery on
+  // loopback was seen to take up to 3 s).
+  FILE* pub = popen(
+      (kTofpilot + " topic pub tofpilot/link '{quality_pct: 80}' --times 120 --rate 20 --dds " +
+       pub_vendor + " --domain " + domain + " > /dev/null 2>&1")
+          .c_str(),
+      "r");
+  ASSERT_NE(pub, nullptr);
+  const Result list =
+      run("topic list --wait 4 --dds " + std::string(list_vendor) + " --domain " + domain);
+  pclose(pub);
+  EXPECT_EQ(list.exit_code, 0) << list.output;
+  EXPECT_NE(list.output.find("tofpilot/link [tofpilot::msg::LinkStatus]  1 writer (" +
+                             std::string(pub_vendor) + ")"),
+            std::string::npos)
+      << list.output;
+}
 
 TEST(TopicCliErrorsTest, BadInputIsRejectedWithTheFieldNamed) {
   Result r = run("topic pub tofpilot/command '{mode: fly}' --once");

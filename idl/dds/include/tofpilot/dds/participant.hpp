@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 #include "tofpilot/idl/messages.hpp"
@@ -146,6 +147,18 @@ class Reader {
   std::unique_ptr<State> state_;
 };
 
+/// An endpoint another participant announced (discovery), for `tofpilot topic list`.
+struct DiscoveredEndpoint {
+  std::string topic;
+  std::string type_name;
+  bool is_writer = false;
+  std::string vendor;  ///< "fastdds", "cyclone", or the RTPS vendor id as "xx.xx"
+  bool operator<(const DiscoveredEndpoint& o) const noexcept {
+    return std::tie(topic, is_writer, vendor, type_name) <
+           std::tie(o.topic, o.is_writer, o.vendor, o.type_name);
+  }
+};
+
 /// One DDS participant on one vendor. Create with Participant::create; destroy to leave the
 /// domain (readers and writers must be destroyed first).
 class Participant {
@@ -157,6 +170,9 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   [[nodiscard]] const ParticipantConfig& config() const noexcept { return config_; }
+
+  /// Writers and readers of other participants discovered so far, on any topic.
+  [[nodiscard]] std::vector<DiscoveredEndpoint> discovered_endpoints() const;
 
   /// @throws DdsError on a topic that does not carry Msg, or when the vendor fails.
   template <typename Msg>
