@@ -211,6 +211,12 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
  public:
   explicit FastParticipant(const ParticipantConfig& config) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
+    // LAN scope honours the user's profile file (FASTRTPS_DEFAULT_PROFILES_FILE or
+    // DEFAULT_FASTRTPS_PROFILES.xml); get_default_participant_qos() alone does not load it.
+    if (config.scope == NetworkScope::kLan &&
+        factory->load_profiles() != ReturnCode_t::RETCODE_OK) {
+      throw DdsError("fastdds: cannot load the XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE)");
+    }
     fdds::DomainParticipantQos q = factory->get_default_participant_qos();
     q.name(config.name);
     if (config.scope == NetworkScope::kLocalhost) {

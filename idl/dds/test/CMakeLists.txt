@@ -21,3 +21,8 @@ tofpilot_add_dds_test(topic_cli_test)
 target_link_libraries(topic_cli_test PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(topic_cli_test PRIVATE TOFPILOT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(topic_cli_test tofpilot)
+add_test(NAME dds_discovery_server_test
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh
+                 $<TARGET_FILE:tofpilot> ${CMAKE_SOURCE_DIR}/docs/examples/discovery_server_client.xml)
+set_tests_properties(dds_discovery_server_test PROPERTIES LABELS "dds;netns" TIMEOUT 120
+                     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
