@@ -1,4 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
+# Debian's libfastrtps 2.9 frees its StatisticsReaderImpl through the wrong type (inside the
+# library, on every DataReader deletion); under the sanitizers only that check is turned off.
+set(TOFPILOT_DDS_ASAN_OPTIONS "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
+
 # DDS tests open sockets: each binary runs as one CTest test inside tools/netns-run.
 function(tofpilot_add_dds_test name)
   add_executable(${name} ${name}.cpp)
@@ -7,10 +11,7 @@ function(tofpilot_add_dds_test name)
   add_test(NAME dds_${name} COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:${name}>)
   set_tests_properties(dds_${name} PROPERTIES LABELS "dds;netns" TIMEOUT 300)
   if(TOFPILOT_SANITIZER)
-    # Debian's libfastrtps 2.9 frees its StatisticsReaderImpl through the wrong type (inside
-    # the library, on every DataReader deletion); everything else stays checked.
-    set_tests_properties(dds_${name} PROPERTIES
-      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
+    set_tests_properties(dds_${name} PROPERTIES ENVIRONMENT "${TOFPILOT_DDS_ASAN_OPTIONS}")
   endif()
 endfunction()
 tofpilot_add_dds_test(interop_test)
@@ -26,3 +27,6 @@ add_test(NAME dds_discovery_server_test
                  $<TARGET_FILE:tofpilot> ${CMAKE_SOURCE_DIR}/docs/examples/discovery_server_client.xml)
 set_tests_properties(dds_discovery_server_test PROPERTIES LABELS "dds;netns" TIMEOUT 120
                      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+if(TOFPILOT_SANITIZER)
+  set_tests_properties(dds_discovery_server_test PROPERTIES ENVIRONMENT "${TOFPILOT_DDS_ASAN_OPTIONS}")
+endif()
