@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   tofpilot::onboard::cli::add_commands(app, &exit_code);
   tofpilot::dds::cli::add_commands(app, &exit_code);
+  tofpilot::dds::cli::add_bench_commands(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,4 +10,7 @@ namespace tofpilot::dds::cli {
 
 void add_commands(CLI::App& app, int* exit_code);
 
+/// `bench dds` (and its internal `bench dds-pong`).
+void add_bench_commands(CLI::App& app, int* exit_code);
+
 }  // namespace tofpilot::dds::cli

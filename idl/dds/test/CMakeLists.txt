@@ -30,3 +30,10 @@ set_tests_properties(dds_discovery_server_test PROPERTIES LABELS "dds;netns" TIM
 if(TOFPILOT_SANITIZER)
   set_tests_properties(dds_discovery_server_test PROPERTIES ENVIRONMENT "${TOFPILOT_DDS_ASAN_OPTIONS}")
 endif()
+add_test(NAME dds_bench_smoke_test
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke_test.sh
+                 $<TARGET_FILE:tofpilot>)
+set_tests_properties(dds_bench_smoke_test PROPERTIES LABELS "dds;netns" TIMEOUT 120)
+if(TOFPILOT_SANITIZER)
+  set_tests_properties(dds_bench_smoke_test PROPERTIES ENVIRONMENT "${TOFPILOT_DDS_ASAN_OPTIONS}")
+endif()
