@@ -2,17 +2,15 @@
 // `tofpilot bench dds`: DepthFrame -> Command ping-pong round trips through tofpilot::dds for
 // every vendor pair, next to the raw Cyclone figure (ddsperf) measured in the same run.
 // The pong side runs in its own process (`tofpilot bench dds-pong`), as in a real system.
-#include <CLI/CLI.hpp>
 #include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <cstdio>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -20,8 +18,13 @@
 #include <regex>
 #include <thread>
 
+#include <CLI/CLI.hpp>
+#include <sys/wait.h>
+
 #include "commands.hpp"
+
 #include "tofpilot/dds/participant.hpp"
+#include "tofpilot/dds/raw_baseline.hpp"
 
 extern char** environ;
 
@@ -80,7 +83,8 @@ Stats stats_of(std::vector<double> v, std::size_t lost) {
 int run_pong(const std::string& vendor, std::uint32_t domain) {
   auto p = Participant::create({*parse_vendor(vendor), domain, NetworkScope::kLocalhost, "pong"});
   auto reader = p->create_reader<idl::DepthFrame>({.topic = kPingTopic, .drone = {}, .qos = {}});
-  auto writer = p->create_writer<idl::Command>({.topic = kPongTopic, .qos = {}, .skip_validation = false});
+  auto writer =
+      p->create_writer<idl::Command>({.topic = kPongTopic, .qos = {}, .skip_validation = false});
   std::atomic<bool> stop{false};
   reader->on_sample([&](const idl::DepthFrame& f) {
     if (f.drone_id == kStopDrone) {
@@ -149,7 +153,8 @@ Stats ping_pair(Vendor ping, Vendor pong, std::uint32_t domain, std::size_t warm
   return stats_of(std::move(rtt), lost);
 }
 
-// ---- raw baseline: ddsperf (Cyclone) -------------------------------------------------------------
+// ---- raw baseline: ddsperf (Cyclone)
+// -------------------------------------------------------------
 
 std::optional<Stats> ddsperf_round_trip(double seconds) {
   char dir_template[] = "/tmp/tofpilot-bench-XXXXXX";
@@ -213,9 +218,10 @@ struct BenchOptions {
 int run_bench(const BenchOptions& o) {
   const Vendor v[2] = {Vendor::kFastDds, Vendor::kCyclone};
   Stats s[2][2];
-  std::printf("DepthFrame -> Command round trip through tofpilot::dds, %zu samples (+%zu warm-up), "
-              "loopback, pong in its own process\n\n",
-              o.samples, o.warmup);
+  std::printf(
+      "DepthFrame -> Command round trip through tofpilot::dds, %zu samples (+%zu warm-up), "
+      "loopback, pong in its own process\n\n",
+      o.samples, o.warmup);
   std::printf("%-22s %12s %12s %8s\n", "ping -> pong", "median us", "p99 us", "lost");
   for (int a = 0; a < 2; ++a) {
     for (int b = 0; b < 2; ++b) {
@@ -231,12 +237,26 @@ int run_bench(const BenchOptions& o) {
   if (const auto raw = ddsperf_round_trip(o.ddsperf_seconds)) {
     const double over = 100.0 * (s[1][1].p99_us - raw->p99_us) / raw->p99_us;
     overhead_max = std::max(overhead_max, over);
-    std::printf("%-22s %12.1f %12.1f   (ddsperf ping/pong, %zu round trips; cc overhead at p99: %+.0f %%)\n",
-                "cyclone raw", raw->median_us, raw->p99_us, raw->samples, over);
+    std::printf(
+        "%-22s %12.1f %12.1f   (ddsperf ping/pong, %zu round trips; cc overhead at p99: %+.0f "
+        "%%)\n",
+        "cyclone raw", raw->median_us, raw->p99_us, raw->samples, over);
   } else {
     std::printf("cyclone raw: ddsperf not available or failed\n");
   }
-  std::printf("fastdds raw: not measured yet (bare Fast DDS ping-pong: next step)\n");
+  {
+    const std::uint32_t domain = o.domain + 4;
+    const pid_t child =
+        spawn({self_exe(), "bench", "dds-pong", "--raw", "--domain", std::to_string(domain)});
+    std::size_t lost = 0;
+    const Stats raw = stats_of(raw::fastdds_ping(domain, o.warmup, o.samples, &lost), lost);
+    wait_child(child);
+    const double over = 100.0 * (s[0][0].p99_us - raw.p99_us) / raw.p99_us;
+    overhead_max = std::max(overhead_max, over);
+    std::printf(
+        "%-22s %12.1f %12.1f %8zu   (bare Fast DDS ping/pong; ff overhead at p99: %+.0f %%)\n",
+        "fastdds raw", raw.median_us, raw.p99_us, raw.lost, over);
+  }
   if (overhead_max < -1e8) overhead_max = 0;  // no baseline measured
   std::printf("dds round trip p99 us: ff=%.0f fc=%.0f cf=%.0f cc=%.0f overhead_max=%.0f%%\n",
               s[0][0].p99_us, s[0][1].p99_us, s[1][0].p99_us, s[1][1].p99_us, overhead_max);
@@ -260,12 +280,14 @@ void add_bench_commands(CLI::App& app, int* exit_code) {
 
   auto pong_vendor = std::make_shared<std::string>("fastdds");
   auto pong_domain = std::make_shared<std::uint32_t>(90);
+  auto pong_raw = std::make_shared<bool>(false);
   CLI::App* pong = bench->add_subcommand("dds-pong", "(internal) the pong side of bench dds");
   pong->group("");  // hidden
   pong->add_option("--dds", *pong_vendor)->check(CLI::IsMember({"fastdds", "cyclone"}));
   pong->add_option("--domain", *pong_domain);
-  pong->callback([pong_vendor, pong_domain, exit_code] {
-    *exit_code = run_pong(*pong_vendor, *pong_domain);
+  pong->add_flag("--raw", *pong_raw, "bare Fast DDS pong (the baseline)");
+  pong->callback([pong_vendor, pong_domain, pong_raw, exit_code] {
+    *exit_code = *pong_raw ? raw::fastdds_pong(*pong_domain) : run_pong(*pong_vendor, *pong_domain);
   });
 }
 

@@ -2,8 +2,11 @@
 // Fast DDS 2.9 backend. The only file that includes Fast DDS headers (with the generated
 // fastddsgen types).
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <map>
 #include <mutex>
+#include <thread>
 
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -23,6 +26,7 @@
 
 #include "backend.hpp"
 
+#include "tofpilot/dds/raw_baseline.hpp"
 #include "tofpilot/msg/avoidance_decisionPubSubTypes.h"
 #include "tofpilot/msg/commandPubSubTypes.h"
 #include "tofpilot/msg/depth_framePubSubTypes.h"
@@ -87,6 +91,31 @@ void apply(const QosSpec& s, Qos* q) {
     q->liveliness().lease_duration = to_duration(*s.liveliness_lease);
     q->liveliness().announcement_period = to_duration(*s.liveliness_lease / 4);
   }
+}
+
+// Loopback only, whatever profile the environment loads: one UDPv4 transport bound to
+// 127.0.0.1, unicast discovery through 127.0.0.1, no built-in SHM / all-NIC transports, no
+// multicast locators. 32 probed participant ids so a whole stack on one host meets.
+void make_loopback_only(fdds::DomainParticipantQos* qos) {
+  fdds::DomainParticipantQos& q = *qos;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  udp->maxInitialPeersRange = 32;
+  q.transport().user_transports.clear();
+  q.transport().user_transports.push_back(udp);
+  q.transport().use_builtin_transports = false;
+  frtps::Locator_t loopback;
+  loopback.kind = LOCATOR_KIND_UDPv4;
+  frtps::IPLocator::setIPv4(loopback, 127, 0, 0, 1);
+  auto& builtin = q.wire_protocol().builtin;
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(loopback);
+  builtin.initialPeersList.clear();
+  builtin.initialPeersList.push_back(loopback);
+  q.wire_protocol().default_unicast_locator_list.clear();
+  q.wire_protocol().default_multicast_locator_list.clear();
+  q.wire_protocol().default_unicast_locator_list.push_back(loopback);
 }
 
 struct AtomicStatus {
@@ -219,31 +248,9 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     }
     fdds::DomainParticipantQos q = factory->get_default_participant_qos();
     q.name(config.name);
-    if (config.scope == NetworkScope::kLocalhost) {
-      // Loopback only, whatever profile the environment loads: one UDPv4 transport bound to
-      // 127.0.0.1, unicast discovery through 127.0.0.1, no built-in SHM / all-NIC transports,
-      // no multicast locators. 32 probed participant ids so a whole stack on one host meets.
-      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-      udp->interfaceWhiteList.emplace_back("127.0.0.1");
-      udp->maxInitialPeersRange = 32;
-      q.transport().user_transports.clear();
-      q.transport().user_transports.push_back(udp);
-      q.transport().use_builtin_transports = false;
-      frtps::Locator_t loopback;
-      loopback.kind = LOCATOR_KIND_UDPv4;
-      frtps::IPLocator::setIPv4(loopback, 127, 0, 0, 1);
-      auto& builtin = q.wire_protocol().builtin;
-      builtin.metatrafficUnicastLocatorList.clear();
-      builtin.metatrafficMulticastLocatorList.clear();
-      builtin.metatrafficUnicastLocatorList.push_back(loopback);
-      builtin.initialPeersList.clear();
-      builtin.initialPeersList.push_back(loopback);
-      q.wire_protocol().default_unicast_locator_list.clear();
-      q.wire_protocol().default_multicast_locator_list.clear();
-      q.wire_protocol().default_unicast_locator_list.push_back(loopback);
-    }
-    // Discovery callbacks only (StatusMask::none): endpoints keep their own listeners.
+    if (config.scope == NetworkScope::kLocalhost) make_loopback_only(&q);
     participant_ = factory->create_participant(config.domain_id, q, this, fdds::StatusMask::none());
+    // (Discovery callbacks only, StatusMask::none: endpoints keep their own listeners.)
     if (participant_ == nullptr) {
       throw DdsError("fastdds: cannot create a participant on domain " +
                      std::to_string(config.domain_id));
@@ -359,3 +366,147 @@ std::unique_ptr<ParticipantBackend> make_fastdds_backend(const ParticipantConfig
 }
 
 }  // namespace tofpilot::dds::detail
+
+// ---- bare Fast DDS ping-pong for the benchmark baseline (no tofpilot::dds in the path) --------
+
+namespace tofpilot::dds::raw {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using Clock = std::chrono::steady_clock;
+using detail::apply;
+using detail::qos_spec;
+
+// One participant with both topics, the same QoS classes and loopback transport as the layer.
+struct RawNode {
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  fdds::Topic* depth = nullptr;
+  fdds::Topic* command = nullptr;
+
+  explicit RawNode(std::uint32_t domain) {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    fdds::DomainParticipantQos q = factory->get_default_participant_qos();
+    detail::make_loopback_only(&q);
+    participant = factory->create_participant(domain, q);
+    if (participant == nullptr) throw DdsError("fastdds raw: no participant");
+    fdds::TypeSupport(new tofpilot::msg::DepthFramePubSubType()).register_type(participant);
+    fdds::TypeSupport(new tofpilot::msg::CommandPubSubType()).register_type(participant);
+    depth = participant->create_topic("tofpilot/bench_depth_raw", "tofpilot::msg::DepthFrame",
+                                      fdds::TOPIC_QOS_DEFAULT);
+    command = participant->create_topic("tofpilot/bench_command_raw", "tofpilot::msg::Command",
+                                        fdds::TOPIC_QOS_DEFAULT);
+    publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  }
+  ~RawNode() {
+    participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+  fdds::DataWriter* writer(fdds::Topic* t, idl::QosProfile p) {
+    fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+    apply(qos_spec(p), &q);
+    return publisher->create_datawriter(t, q);
+  }
+  fdds::DataReader* reader(fdds::Topic* t, idl::QosProfile p, fdds::DataReaderListener* l) {
+    fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+    apply(qos_spec(p), &q);
+    return subscriber->create_datareader(t, q, l, fdds::StatusMask::data_available());
+  }
+};
+
+bool matched(fdds::DataWriter* w) {
+  fdds::PublicationMatchedStatus s;
+  w->get_publication_matched_status(s);
+  return s.current_count > 0;
+}
+
+}  // namespace
+
+std::vector<double> fastdds_ping(std::uint32_t domain, std::size_t warmup, std::size_t samples,
+                                 std::size_t* lost) {
+  struct Listener : fdds::DataReaderListener {
+    std::mutex m;
+    std::condition_variable cv;
+    std::uint32_t last = UINT32_MAX;
+    void on_data_available(fdds::DataReader* r) override {
+      tofpilot::msg::Command c;
+      fdds::SampleInfo info;
+      while (r->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        {
+          std::lock_guard<std::mutex> lock(m);
+          last = c.seq();
+        }
+        cv.notify_one();
+      }
+    }
+  } listener;
+  RawNode node(domain);
+  fdds::DataWriter* w = node.writer(node.depth, idl::QosProfile::kSensor);
+  fdds::DataReader* r = node.reader(node.command, idl::QosProfile::kCommand, &listener);
+  const auto end = Clock::now() + std::chrono::seconds(15);
+  while (!matched(w) && Clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the reverse direction too
+  tofpilot::msg::DepthFrame f;
+  f.drone_id(1);
+  f.resolution(8);
+  std::vector<double> rtt;
+  *lost = 0;
+  for (std::uint32_t i = 0; i < warmup + samples; ++i) {
+    f.seq(i);
+    const auto t0 = Clock::now();
+    w->write(&f);
+    std::unique_lock<std::mutex> lock(listener.m);
+    const bool ok = listener.cv.wait_for(lock, std::chrono::milliseconds(500),
+                                         [&] { return listener.last == i; });
+    const auto t1 = Clock::now();
+    if (i < warmup) continue;
+    if (ok) {
+      rtt.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    } else {
+      ++*lost;
+    }
+  }
+  r->set_listener(nullptr);
+  f.drone_id(0xFFFF);
+  for (int k = 0; k < 5; ++k) w->write(&f);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  return rtt;
+}
+
+int fastdds_pong(std::uint32_t domain) {
+  struct Listener : fdds::DataReaderListener {
+    fdds::DataWriter* w = nullptr;
+    std::atomic<bool> stop{false};
+    void on_data_available(fdds::DataReader* r) override {
+      tofpilot::msg::DepthFrame f;
+      fdds::SampleInfo info;
+      while (r->take_next_sample(&f, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        if (f.drone_id() == 0xFFFF) {
+          stop = true;
+          continue;
+        }
+        tofpilot::msg::Command c;
+        c.drone_id(f.drone_id());
+        c.seq(f.seq());
+        c.mode(2);
+        w->write(&c);
+      }
+    }
+  } listener;
+  RawNode node(domain);
+  listener.w = node.writer(node.command, idl::QosProfile::kCommand);
+  fdds::DataReader* r = node.reader(node.depth, idl::QosProfile::kSensor, &listener);
+  const auto end = Clock::now() + std::chrono::seconds(120);
+  while (!listener.stop && Clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  r->set_listener(nullptr);
+  return 0;
+}
+
+}  // namespace tofpilot::dds::raw
