@@ -3,6 +3,7 @@
 // validation, drone filtering, counters and waiting on top.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -28,6 +29,19 @@ struct QosSpec {
   std::optional<std::chrono::milliseconds> liveliness_lease;
 };
 QosSpec qos_spec(idl::QosProfile profile) noexcept;
+
+/// EndpointStatus as the middleware threads update it.
+struct AtomicStatus {
+  std::atomic<std::uint32_t> matched{0};
+  std::atomic<std::uint64_t> incompatible_qos{0};
+  std::atomic<std::uint64_t> deadline_missed{0};
+  std::atomic<std::uint32_t> alive_writers{0};
+  std::atomic<std::uint64_t> liveliness_lost{0};
+  [[nodiscard]] EndpointStatus load() const {
+    return {matched.load(), incompatible_qos.load(), deadline_missed.load(), alive_writers.load(),
+            liveliness_lost.load()};
+  }
+};
 
 template <typename Msg>
 class WriterBackend {

@@ -84,18 +84,6 @@ class Qos {
   dds_qos_t* q_;
 };
 
-struct AtomicStatus {
-  std::atomic<std::uint32_t> matched{0};
-  std::atomic<std::uint64_t> incompatible_qos{0};
-  std::atomic<std::uint64_t> deadline_missed{0};
-  std::atomic<std::uint32_t> alive_writers{0};
-  std::atomic<std::uint64_t> liveliness_lost{0};
-  EndpointStatus load() const {
-    return {matched.load(), incompatible_qos.load(), deadline_missed.load(), alive_writers.load(),
-            liveliness_lost.load()};
-  }
-};
-
 template <typename Neutral>
 class CycWriter final : public WriterBackend<Neutral> {
  public:

@@ -118,18 +118,6 @@ void make_loopback_only(fdds::DomainParticipantQos* qos) {
   q.wire_protocol().default_unicast_locator_list.push_back(loopback);
 }
 
-struct AtomicStatus {
-  std::atomic<std::uint32_t> matched{0};
-  std::atomic<std::uint64_t> incompatible_qos{0};
-  std::atomic<std::uint64_t> deadline_missed{0};
-  std::atomic<std::uint32_t> alive_writers{0};
-  std::atomic<std::uint64_t> liveliness_lost{0};
-  EndpointStatus load() const {
-    return {matched.load(), incompatible_qos.load(), deadline_missed.load(), alive_writers.load(),
-            liveliness_lost.load()};
-  }
-};
-
 template <typename Neutral>
 class FastWriter final : public WriterBackend<Neutral>, public fdds::DataWriterListener {
  public:

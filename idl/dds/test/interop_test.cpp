@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "vendor_pairs.hpp"
+
 #include "tofpilot/dds/participant.hpp"
 
 namespace tofpilot::dds {
@@ -75,17 +77,7 @@ TOFPILOT_MESSAGES(TOFPILOT_MAKE_SAMPLE)
 
 // ---- the matrix ----------------------------------------------------------------------------
 
-struct Pair {
-  Vendor writer;
-  Vendor reader;
-};
-
-std::string pair_name(const ::testing::TestParamInfo<Pair>& info) {
-  return std::string(to_string(info.param.writer)) + "_to_" +
-         std::string(to_string(info.param.reader));
-}
-
-class InteropTest : public ::testing::TestWithParam<Pair> {
+class InteropTest : public ::testing::TestWithParam<testing::VendorPair> {
  protected:
   // Unique domain per pair so the four run independently.
   std::uint32_t domain() const {
@@ -152,12 +144,8 @@ TEST_P(InteropTest, AvoidanceDecisionRoundTripsFieldExactFor32Drones) {
 }
 TEST_P(InteropTest, LinkStatusRoundTripsFieldExactFor32Drones) { round_trip<idl::LinkStatus>(5); }
 
-INSTANTIATE_TEST_SUITE_P(AllVendorPairs, InteropTest,
-                         ::testing::Values(Pair{Vendor::kFastDds, Vendor::kFastDds},
-                                           Pair{Vendor::kFastDds, Vendor::kCyclone},
-                                           Pair{Vendor::kCyclone, Vendor::kFastDds},
-                                           Pair{Vendor::kCyclone, Vendor::kCyclone}),
-                         pair_name);
+INSTANTIATE_TEST_SUITE_P(AllVendorPairs, InteropTest, testing::all_vendor_pairs(),
+                         testing::vendor_pair_name);
 
 }  // namespace
 }  // namespace tofpilot::dds

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "vendor_pairs.hpp"
+
 #include "tofpilot/dds/participant.hpp"
 
 namespace tofpilot::dds {
@@ -16,16 +18,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
-
-struct Pair {
-  Vendor writer;
-  Vendor reader;
-};
-
-std::string pair_name(const ::testing::TestParamInfo<Pair>& info) {
-  return std::string(to_string(info.param.writer)) + "_to_" +
-         std::string(to_string(info.param.reader));
-}
 
 // Polls `done` until it holds or `limit` passes (the middleware works on its own threads).
 template <typename F>
@@ -46,7 +38,7 @@ bool matched(const W& writer, const R& reader) {
                     10000ms);
 }
 
-class QosTest : public ::testing::TestWithParam<Pair> {
+class QosTest : public ::testing::TestWithParam<testing::VendorPair> {
  protected:
   void SetUp() override {
     // A domain per pair and test: tests stay independent of each other's endpoints.
@@ -215,12 +207,8 @@ TEST_P(QosTest, ListenerReadsDeliverEverySampleOnTheMiddlewareThread) {
   reader->on_sample(nullptr);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllVendorPairs, QosTest,
-                         ::testing::Values(Pair{Vendor::kFastDds, Vendor::kFastDds},
-                                           Pair{Vendor::kFastDds, Vendor::kCyclone},
-                                           Pair{Vendor::kCyclone, Vendor::kFastDds},
-                                           Pair{Vendor::kCyclone, Vendor::kCyclone}),
-                         pair_name);
+INSTANTIATE_TEST_SUITE_P(AllVendorPairs, QosTest, testing::all_vendor_pairs(),
+                         testing::vendor_pair_name);
 
 }  // namespace
 }  // namespace tofpilot::dds
