@@ -211,55 +211,88 @@ std::optional<Stats> ddsperf_round_trip(double seconds) {
 struct BenchOptions {
   std::size_t samples = 1000;
   std::size_t warmup = 100;
+  std::size_t rounds = 5;
   std::uint32_t domain = 90;
-  double ddsperf_seconds = 5;
+  double ddsperf_seconds = 3;
 };
 
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// One benchmark run: `rounds` rounds, each measuring every vendor pair through the layer and
+// both raw baselines back to back, so slow phases of the machine hit all of them alike. The
+// statistic is the median over rounds of each round's median and p99.
 int run_bench(const BenchOptions& o) {
   const Vendor v[2] = {Vendor::kFastDds, Vendor::kCyclone};
-  Stats s[2][2];
+  std::vector<double> med[2][2], p99[2][2], raw_ff_med, raw_ff_p99, raw_cc_med, raw_cc_p99;
+  std::size_t lost_total = 0;
+  bool ddsperf_ok = true;
   std::printf(
-      "DepthFrame -> Command round trip through tofpilot::dds, %zu samples (+%zu warm-up), "
-      "loopback, pong in its own process\n\n",
-      o.samples, o.warmup);
-  std::printf("%-22s %12s %12s %8s\n", "ping -> pong", "median us", "p99 us", "lost");
+      "DepthFrame -> Command round trips, loopback, pong in its own process; %zu rounds of "
+      "%zu samples (+%zu warm-up) per pair, interleaved with the raw baselines\n",
+      o.rounds, o.samples, o.warmup);
+  for (std::size_t r = 0; r < o.rounds; ++r) {
+    const auto base = o.domain + static_cast<std::uint32_t>((r % 2) * 8);
+    for (int a = 0; a < 2; ++a) {
+      for (int b = 0; b < 2; ++b) {
+        const Stats st = ping_pair(v[a], v[b], base + static_cast<std::uint32_t>(a * 2 + b),
+                                   o.warmup, o.samples);
+        med[a][b].push_back(st.median_us);
+        p99[a][b].push_back(st.p99_us);
+        lost_total += st.lost;
+      }
+    }
+    {
+      const std::uint32_t domain = base + 4;
+      const pid_t child =
+          spawn({self_exe(), "bench", "dds-pong", "--raw", "--domain", std::to_string(domain)});
+      std::size_t lost = 0;
+      const Stats raw = stats_of(raw::fastdds_ping(domain, o.warmup, o.samples, &lost), lost);
+      wait_child(child);
+      raw_ff_med.push_back(raw.median_us);
+      raw_ff_p99.push_back(raw.p99_us);
+    }
+    if (ddsperf_ok) {
+      if (const auto raw = ddsperf_round_trip(o.ddsperf_seconds)) {
+        raw_cc_med.push_back(raw->median_us);
+        raw_cc_p99.push_back(raw->p99_us);
+      } else {
+        ddsperf_ok = false;
+      }
+    }
+    std::fprintf(stderr, "round %zu/%zu done\n", r + 1, o.rounds);
+  }
+  std::printf("\n%-26s %12s %12s\n", "ping -> pong", "median us", "p99 us");
   for (int a = 0; a < 2; ++a) {
     for (int b = 0; b < 2; ++b) {
-      s[a][b] = ping_pair(v[a], v[b], o.domain + static_cast<std::uint32_t>(a * 2 + b), o.warmup,
-                          o.samples);
-      std::printf("%-22s %12.1f %12.1f %8zu\n",
+      std::printf("%-26s %12.1f %12.1f\n",
                   (std::string(to_string(v[a])) + " -> " + std::string(to_string(v[b]))).c_str(),
-                  s[a][b].median_us, s[a][b].p99_us, s[a][b].lost);
+                  median_of(med[a][b]), median_of(p99[a][b]));
     }
   }
-  std::printf("\nraw, same run:\n");
-  double overhead_max = -1e9;  // worst (largest) p99 overhead over the measured raw baselines
-  if (const auto raw = ddsperf_round_trip(o.ddsperf_seconds)) {
-    const double over = 100.0 * (s[1][1].p99_us - raw->p99_us) / raw->p99_us;
-    overhead_max = std::max(overhead_max, over);
-    std::printf(
-        "%-22s %12.1f %12.1f   (ddsperf ping/pong, %zu round trips; cc overhead at p99: %+.0f "
-        "%%)\n",
-        "cyclone raw", raw->median_us, raw->p99_us, raw->samples, over);
+  const double ff = median_of(p99[0][0]);
+  const double cc = median_of(p99[1][1]);
+  const double raw_ff = median_of(raw_ff_p99);
+  std::printf("%-26s %12.1f %12.1f   (generated types + Fast DDS API, same QoS)\n",
+              "fastdds raw (bare)", median_of(raw_ff_med), raw_ff);
+  double overhead_max = 100.0 * (ff - raw_ff) / raw_ff;
+  std::printf("  layer overhead at p99, fastdds: %+.0f %%\n", overhead_max);
+  if (!raw_cc_p99.empty()) {
+    const double raw_cc = median_of(raw_cc_p99);
+    std::printf("%-26s %12.1f %12.1f   (ddsperf ping/pong, half round trips doubled)\n",
+                "cyclone raw (ddsperf)", median_of(raw_cc_med), raw_cc);
+    const double over_cc = 100.0 * (cc - raw_cc) / raw_cc;
+    std::printf("  layer overhead at p99, cyclone: %+.0f %%\n", over_cc);
+    overhead_max = std::max(overhead_max, over_cc);
   } else {
     std::printf("cyclone raw: ddsperf not available or failed\n");
   }
-  {
-    const std::uint32_t domain = o.domain + 4;
-    const pid_t child =
-        spawn({self_exe(), "bench", "dds-pong", "--raw", "--domain", std::to_string(domain)});
-    std::size_t lost = 0;
-    const Stats raw = stats_of(raw::fastdds_ping(domain, o.warmup, o.samples, &lost), lost);
-    wait_child(child);
-    const double over = 100.0 * (s[0][0].p99_us - raw.p99_us) / raw.p99_us;
-    overhead_max = std::max(overhead_max, over);
-    std::printf(
-        "%-22s %12.1f %12.1f %8zu   (bare Fast DDS ping/pong; ff overhead at p99: %+.0f %%)\n",
-        "fastdds raw", raw.median_us, raw.p99_us, raw.lost, over);
-  }
-  if (overhead_max < -1e8) overhead_max = 0;  // no baseline measured
-  std::printf("dds round trip p99 us: ff=%.0f fc=%.0f cf=%.0f cc=%.0f overhead_max=%.0f%%\n",
-              s[0][0].p99_us, s[0][1].p99_us, s[1][0].p99_us, s[1][1].p99_us, overhead_max);
+  if (lost_total > 0) std::printf("lost best-effort pings: %zu\n", lost_total);
+  std::printf("dds round trip p99 us: ff=%.0f fc=%.0f cf=%.0f cc=%.0f overhead_max=%.0f%%\n", ff,
+              median_of(p99[0][1]), median_of(p99[1][0]), cc, overhead_max);
   return 0;
 }
 
@@ -271,11 +304,14 @@ void add_bench_commands(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* d = bench->add_subcommand(
       "dds", "DepthFrame -> Command round trips for every vendor pair, with raw baselines");
-  d->add_option("--samples", o->samples, "Measured round trips per pair")->default_str("1000");
+  d->add_option("--samples", o->samples, "Measured round trips per pair and round")
+      ->default_str("1000");
+  d->add_option("--rounds", o->rounds, "Interleaved rounds (the figures are medians over rounds)")
+      ->default_str("5");
   d->add_option("--warmup", o->warmup, "Round trips discarded first")->default_str("100");
   d->add_option("--domain", o->domain, "First of four DDS domain ids used")->default_str("90");
   d->add_option("--ddsperf-seconds", o->ddsperf_seconds, "Length of the ddsperf baseline")
-      ->default_str("5");
+      ->default_str("3");
   d->callback([o, exit_code] { *exit_code = run_bench(*o); });
 
   auto pong_vendor = std::make_shared<std::string>("fastdds");

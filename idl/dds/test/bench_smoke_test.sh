@@ -3,7 +3,7 @@
 # `tofpilot bench dds` runs end to end (all four vendor pairs and the ddsperf baseline) and
 # prints its summary line. A smoke test: small and bounded; the figures are not judged here.
 set -euo pipefail
-out="$("$1" bench dds --samples 50 --warmup 10 --ddsperf-seconds 2)"
+out="$("$1" bench dds --samples 50 --warmup 10 --rounds 1 --ddsperf-seconds 2)"
 echo "$out"
 last="$(tail -n 1 <<<"$out")"
 [[ "$last" =~ ^dds\ round\ trip\ p99\ us:\ ff=[0-9]+\ fc=[0-9]+\ cf=[0-9]+\ cc=[0-9]+\ overhead_max=-?[0-9]+%$ ]] ||
