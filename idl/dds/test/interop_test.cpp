@@ -125,6 +125,36 @@ class InteropTest : public ::testing::TestWithParam<testing::VendorPair> {
     EXPECT_EQ(reader->counters().invalid_total(), 0u);
     EXPECT_EQ(writer->status().incompatible_qos, 0u);
     EXPECT_EQ(reader->status().incompatible_qos, 0u);
+
+    // A late joiner gets what the topic's QoS promises: the latest sample of every drone on
+    // transient-local topics, nothing old on volatile ones.
+    const idl::TopicInfo& info = idl::topic_of(kind()(static_cast<const Msg*>(nullptr)));
+    const bool keeps_last = info.qos == idl::QosProfile::kState;
+    auto late = pr->create_reader<Msg>({.topic = topic, .drone = {}, .qos = {}});
+    const auto late_deadline = std::chrono::steady_clock::now() + 10s;
+    while ((writer->status().matched < 2 || late->status().matched == 0) &&
+           std::chrono::steady_clock::now() < late_deadline) {
+      std::this_thread::sleep_for(10ms);
+    }
+    ASSERT_GE(writer->status().matched, 2u) << "late reader did not match";
+    std::map<std::uint16_t, Msg> late_got;
+    if (keeps_last) {
+      while (late_got.size() < sent.size() && std::chrono::steady_clock::now() < late_deadline) {
+        late->wait(100ms);
+        batch.clear();
+        late->take(&batch);
+        for (const Msg& m : batch) late_got[m.drone_id] = m;
+      }
+      ASSERT_EQ(late_got.size(), sent.size()) << info.name << " is transient-local";
+      for (const auto& [id, m] : sent) EXPECT_TRUE(late_got[id] == m) << "drone " << id;
+    } else {
+      // A bounded look: anything old would arrive right after the match.
+      late->wait(500ms);
+      batch.clear();
+      late->take(&batch);
+      EXPECT_TRUE(batch.empty()) << info.name << " is volatile, yet a late joiner got "
+                                 << batch.size() << " old samples";
+    }
   }
 
   struct KindOf {
@@ -136,13 +166,21 @@ class InteropTest : public ::testing::TestWithParam<testing::VendorPair> {
   static KindOf kind() { return {}; }
 };
 
-TEST_P(InteropTest, DepthFrameRoundTripsFieldExactFor32Drones) { round_trip<idl::DepthFrame>(1); }
-TEST_P(InteropTest, DroneStateRoundTripsFieldExactFor32Drones) { round_trip<idl::DroneState>(2); }
-TEST_P(InteropTest, CommandRoundTripsFieldExactFor32Drones) { round_trip<idl::Command>(3); }
-TEST_P(InteropTest, AvoidanceDecisionRoundTripsFieldExactFor32Drones) {
+TEST_P(InteropTest, DepthFrameRoundTripsFieldExactAndLateJoinersFollowTheQos) {
+  round_trip<idl::DepthFrame>(1);
+}
+TEST_P(InteropTest, DroneStateRoundTripsFieldExactAndLateJoinersFollowTheQos) {
+  round_trip<idl::DroneState>(2);
+}
+TEST_P(InteropTest, CommandRoundTripsFieldExactAndLateJoinersFollowTheQos) {
+  round_trip<idl::Command>(3);
+}
+TEST_P(InteropTest, AvoidanceDecisionRoundTripsFieldExactAndLateJoinersFollowTheQos) {
   round_trip<idl::AvoidanceDecision>(4);
 }
-TEST_P(InteropTest, LinkStatusRoundTripsFieldExactFor32Drones) { round_trip<idl::LinkStatus>(5); }
+TEST_P(InteropTest, LinkStatusRoundTripsFieldExactAndLateJoinersFollowTheQos) {
+  round_trip<idl::LinkStatus>(5);
+}
 
 INSTANTIATE_TEST_SUITE_P(AllVendorPairs, InteropTest, testing::all_vendor_pairs(),
                          testing::vendor_pair_name);
