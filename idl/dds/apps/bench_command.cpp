@@ -161,12 +161,7 @@ std::optional<Stats> ddsperf_round_trip(double seconds) {
   const char* dir = mkdtemp(dir_template);
   if (dir == nullptr) return std::nullopt;
   const std::string config = std::string(dir) + "/cyclone.xml";
-  std::ofstream(config)
-      << "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\"><General><Interfaces>"
-         "<NetworkInterface address=\"127.0.0.1\"/></Interfaces><AllowMulticast>false"
-         "</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
-         "<MaxAutoParticipantIndex>32</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/>"
-         "</Peers></Discovery></Domain></CycloneDDS>";
+  std::ofstream(config) << raw::cyclone_loopback_config();
   setenv("CYCLONEDDS_URI", ("file://" + config).c_str(), 1);
   const std::string secs = std::to_string(static_cast<int>(seconds));
   const std::string log = std::string(dir) + "/ping.log";

@@ -61,12 +61,8 @@ std::unique_ptr<Participant> make_participant(const CommonOptions& o, const char
   return Participant::create(c);
 }
 
-const idl::TopicInfo& resolve_topic(const std::string& name) {
-  static idl::TopicInfo found;
-  if (const auto t = idl::find_topic(name)) {
-    found = *t;
-    return found;
-  }
+idl::TopicInfo resolve_topic(const std::string& name) {
+  if (const auto t = idl::find_topic(name)) return *t;
   std::string known;
   for (const auto& t : idl::kTopics) known += "\n  " + std::string(t.name);
   throw CLI::ValidationError("topic", "unknown topic '" + name + "'; tofpilot topics:" + known);
@@ -132,7 +128,7 @@ struct EchoOptions {
 };
 
 int run_echo(const EchoOptions& o) {
-  const idl::TopicInfo& t = resolve_topic(o.topic);
+  const idl::TopicInfo t = resolve_topic(o.topic);
   auto participant = make_participant(o.common, "echo");
   install_signal_handlers();
   return with_message_type(t.kind, [&]<typename Msg>() {
@@ -178,7 +174,7 @@ struct HzOptions {
 };
 
 int run_hz(const HzOptions& o) {
-  const idl::TopicInfo& t = resolve_topic(o.topic);
+  const idl::TopicInfo t = resolve_topic(o.topic);
   auto participant = make_participant(o.common, "hz");
   install_signal_handlers();
   return with_message_type(t.kind, [&]<typename Msg>() {
@@ -241,7 +237,7 @@ struct PubOptions {
 };
 
 int run_pub(const PubOptions& o) {
-  const idl::TopicInfo& t = resolve_topic(o.topic);
+  const idl::TopicInfo t = resolve_topic(o.topic);
   return with_message_type(t.kind, [&]<typename Msg>() {
     Msg msg{};
     try {

@@ -11,6 +11,7 @@
 
 #include "backend.hpp"
 
+#include "tofpilot/dds/raw_baseline.hpp"
 #include "tofpilot/msg/avoidance_decision.h"
 #include "tofpilot/msg/command.h"
 #include "tofpilot/msg/depth_frame.h"
@@ -331,3 +332,7 @@ std::unique_ptr<ParticipantBackend> make_cyclone_backend(const ParticipantConfig
 }
 
 }  // namespace tofpilot::dds::detail
+
+const char* tofpilot::dds::raw::cyclone_loopback_config() noexcept {
+  return tofpilot::dds::detail::kLoopbackConfig;
+}

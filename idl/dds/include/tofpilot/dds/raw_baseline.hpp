@@ -18,4 +18,8 @@ std::vector<double> fastdds_ping(std::uint32_t domain, std::size_t warmup, std::
 /// Answers every DepthFrame with a Command until a frame for drone 0xFFFF (at most 120 s).
 int fastdds_pong(std::uint32_t domain);
 
+/// The Cyclone DDS XML the layer uses for NetworkScope::kLocalhost, so raw tools (ddsperf)
+/// can be measured under exactly the same configuration (CYCLONEDDS_URI).
+const char* cyclone_loopback_config() noexcept;
+
 }  // namespace tofpilot::dds::raw
