@@ -5,6 +5,7 @@
 
 #include "../../idl/dds/apps/commands.hpp"
 #include "../../onboard/apps/commands.hpp"
+#include "../../sim/apps/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   tofpilot::onboard::cli::add_commands(app, &exit_code);
   tofpilot::dds::cli::add_commands(app, &exit_code);
   tofpilot::dds::cli::add_bench_commands(app, &exit_code);
+  tofpilot::sim::cli::add_commands(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

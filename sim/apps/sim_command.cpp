@@ -1,0 +1,408 @@
+// SPDX-License-Identifier: Apache-2.0
+// `tofpilot sim run|sweep|bench|worlds`.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+
+#include "tofpilot/sim/paper_controller.hpp"
+#include "tofpilot/sim/plot.hpp"
+#include "tofpilot/sim/runner.hpp"
+#include "tofpilot/sim/world.hpp"
+
+namespace tofpilot::sim::cli {
+namespace {
+
+constexpr int kExitUsage = 2;
+constexpr int kExitRuntime = 1;
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+/// A one-line progress bar on stderr, redrawn at most ten times a second, only on a terminal.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO) != 0) {}
+  ~ProgressBar() { finish(); }
+  void update(double done, double total, const std::string& label) {
+    if (!enabled_ || total <= 0.0) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (drawn_ && now - last_ < std::chrono::milliseconds(100) && done < total) return;
+    last_ = now;
+    drawn_ = true;
+    constexpr int kWidth = 30;
+    const double f = std::clamp(done / total, 0.0, 1.0);
+    const int filled = static_cast<int>(f * kWidth);
+    std::fprintf(stderr, "\r[%s%s] %3d%% %s",
+                 std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(),
+                 static_cast<int>(f * 100.0), label.c_str());
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (enabled_ && drawn_) std::fprintf(stderr, "\r\033[K");
+    drawn_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+nlohmann::json summary_json(const FlightSummary& s, const std::string& world, std::uint64_t seed,
+                            double vmax) {
+  nlohmann::json j;
+  j["drone_id"] = s.drone_id;
+  j["world"] = world;
+  j["seed"] = seed;
+  j["vmax_mps"] = vmax;
+  j["crashed"] = s.crashed;
+  j["crash_cause"] = s.crash_cause;
+  j["crash_kind"] = s.crash_kind;
+  j["crash_time_s"] = s.crashed ? nlohmann::json(s.crash_time_s) : nlohmann::json(nullptr);
+  j["crash_position_m"] = s.crashed
+                              ? nlohmann::json::array({s.crash_position.x, s.crash_position.y})
+                              : nlohmann::json(nullptr);
+  j["landing_reason"] = s.landing_reason;
+  j["airborne_at_end"] = s.airborne_at_end;
+  j["flight_time_s"] = s.flight_time_s;
+  j["distance_m"] = s.distance_m;
+  j["distance_estimate_m"] = s.distance_estimate_m;
+  j["mean_speed_mps"] = s.mean_speed_mps;
+  j["max_speed_mps"] = s.max_speed_mps;
+  j["min_clearance_m"] = s.min_clearance_m;
+  j["stop_distance_m"] =
+      s.stop_distance_m ? nlohmann::json(*s.stop_distance_m) : nlohmann::json(nullptr);
+  j["regions_reached"] = s.regions_reached;
+  j["depth_frames"] = s.depth_frames;
+  j["commands"] = s.commands;
+  return j;
+}
+
+std::string describe(const FlightSummary& s) {
+  std::ostringstream out;
+  out << "drone " << s.drone_id << ": ";
+  if (s.crashed) {
+    out << "CRASHED at " << fixed(s.crash_time_s, 1) << " s at (" << fixed(s.crash_position.x, 2)
+        << ", " << fixed(s.crash_position.y, 2) << ") into " << s.crash_cause;
+  } else if (s.airborne_at_end) {
+    out << "still flying when the run ended";
+  } else if (s.flight_time_s > 0.0) {
+    out << "landed (" << s.landing_reason << ")";
+  } else {
+    out << "never took off";
+  }
+  out << "; flight " << fixed(s.flight_time_s, 1) << " s, " << fixed(s.distance_m, 1) << " m, mean "
+      << fixed(s.mean_speed_mps, 2) << " m/s (max " << fixed(s.max_speed_mps, 2)
+      << "), closest approach " << fixed(s.min_clearance_m, 2) << " m";
+  if (s.stop_distance_m)
+    out << ", stopped " << fixed(*s.stop_distance_m, 2) << " m before the obstacle";
+  if (!s.regions_reached.empty()) {
+    out << ", reached";
+    for (const auto& r : s.regions_reached) out << ' ' << r;
+  }
+  return out.str();
+}
+
+bool write_file(const std::string& path, const std::string& text, std::ostream& err) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) {
+    err << "error: cannot write " << path << "\n";
+    return false;
+  }
+  return true;
+}
+
+struct RunArgs {
+  std::string world;
+  double vmax = NAN;
+  std::uint64_t seed = 7;
+  int drones = 1;
+  double duration = NAN;
+  double cruise_height = NAN;
+  std::string steering = "world";
+  std::string plot;
+  std::string colour_by = "speed";
+  bool json = false;
+  bool ideal_sensor = false;
+};
+
+int run_run(const RunArgs& a) {
+  World world;
+  try {
+    world = load_world(a.world);
+  } catch (const WorldError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  RunOptions options;
+  if (!std::isnan(a.vmax)) options.vmax_mps = a.vmax;
+  if (!std::isnan(a.duration)) options.duration_s = a.duration;
+  if (!std::isnan(a.cruise_height)) options.cruise_height_m = a.cruise_height;
+  if (a.steering != "world") options.steering = a.steering == "on";
+  options.seed = a.seed;
+  options.drones = a.drones;
+  options.realistic_sensor = !a.ideal_sensor;
+  RunResult result;
+  try {
+    ProgressBar bar(!a.json);
+    result = run_paper_flight(world, options, [&](double t, double total) {
+      bar.update(t, total, fixed(t, 0) + " / " + fixed(total, 0) + " s simulated");
+    });
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  const double vmax = options.vmax_mps.value_or(world.run.vmax_mps);
+  if (a.json) {
+    for (const auto& s : result.summaries)
+      std::cout << summary_json(s, world.name, a.seed, vmax).dump() << "\n";
+  } else {
+    std::cout << "world " << world.name << ": " << result.summaries.size() << " drone(s), vmax "
+              << fixed(vmax, 2) << " m/s, seed " << a.seed << "; " << fixed(result.sim_time_s, 1)
+              << " s simulated in " << fixed(result.wall_time_s, 2) << " s ("
+              << fixed(result.sim_time_s / std::max(result.wall_time_s, 1e-9), 0)
+              << "x real time)\n";
+    for (const auto& s : result.summaries) std::cout << describe(s) << "\n";
+  }
+  if (!a.plot.empty()) {
+    TrajectoryPlotOptions po;
+    po.colour_by = a.colour_by == "time" ? TrajectoryPlotOptions::ColourBy::kTime
+                                         : TrajectoryPlotOptions::ColourBy::kSpeed;
+    po.title = world.name + ": vmax " + fixed(vmax, 1) + " m/s, seed " + std::to_string(a.seed);
+    if (!write_file(a.plot, render_trajectory_svg(world, result.tracks, po), std::cerr)) {
+      return kExitRuntime;
+    }
+    if (!a.json) std::cout << "plot written to " << a.plot << "\n";
+  }
+  return 0;
+}
+
+struct SweepArgs {
+  std::string world;
+  std::string vmax_list = "0.5,1,1.5,2";
+  int flights = 20;
+  int jobs = 1;
+  std::uint64_t seed = 7;
+  double duration = NAN;
+  std::string format = "table";
+  bool json = false;
+  std::string plot;
+};
+
+bool parse_speeds(const std::string& text, std::vector<double>* out, std::string* bad) {
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end == item.c_str() || *end != '\0' || !(v > 0.0) || v > 10.0) {
+      *bad = item;
+      return false;
+    }
+    out->push_back(v);
+  }
+  return !out->empty();
+}
+
+int run_sweep_command(const SweepArgs& a) {
+  World world;
+  try {
+    world = load_world(a.world);
+  } catch (const WorldError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  SweepOptions options;
+  options.vmax_mps.clear();
+  std::string bad;
+  if (!parse_speeds(a.vmax_list, &options.vmax_mps, &bad)) {
+    std::cerr << "error: --vmax: '" << bad
+              << "' is not a speed in m/s (expected a comma-separated list such as 0.5,1,1.5,2)\n";
+    return kExitUsage;
+  }
+  options.flights = a.flights;
+  options.jobs = a.jobs;
+  options.base_seed = a.seed;
+  if (!std::isnan(a.duration)) options.duration_s = a.duration;
+  const bool json = a.json || a.format == "json";
+  std::vector<SweepRow> rows;
+  {
+    ProgressBar bar(!json);
+    rows = run_sweep(world, options, [&](int done, int total) {
+      bar.update(done, total, std::to_string(done) + " / " + std::to_string(total) + " flights");
+    });
+  }
+  if (json) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& r : rows) {
+      std::map<std::string, int> causes;
+      for (const auto& c : r.crash_causes) ++causes[c];
+      out.push_back({{"world", world.name},
+                     {"vmax_mps", r.vmax_mps},
+                     {"flights", r.flights},
+                     {"crash_free", r.crash_free},
+                     {"crash_free_rate", r.crash_free_rate},
+                     {"mean_flight_time_s", r.mean_flight_time_s},
+                     {"mean_distance_m", r.mean_distance_m},
+                     {"mean_time_until_crash_s", r.mean_time_until_crash_s},
+                     {"mean_distance_until_crash_m", r.mean_distance_until_crash_m},
+                     {"mean_flight_time_ok_s", r.mean_flight_time_ok_s},
+                     {"mean_distance_ok_m", r.mean_distance_ok_m},
+                     {"crash_causes", causes}});
+    }
+    std::cout << out.dump(2) << "\n";
+  } else if (a.format == "csv") {
+    std::cout << "world,vmax_mps,flights,crash_free,crash_free_rate,mean_flight_time_s,"
+                 "mean_distance_m,mean_time_until_crash_s,mean_distance_until_crash_m,"
+                 "mean_flight_time_ok_s,mean_distance_ok_m\n";
+    for (const auto& r : rows) {
+      std::cout << world.name << ',' << r.vmax_mps << ',' << r.flights << ',' << r.crash_free << ','
+                << fixed(r.crash_free_rate, 3) << ',' << fixed(r.mean_flight_time_s, 1) << ','
+                << fixed(r.mean_distance_m, 1) << ',' << fixed(r.mean_time_until_crash_s, 1) << ','
+                << fixed(r.mean_distance_until_crash_m, 1) << ','
+                << fixed(r.mean_flight_time_ok_s, 1) << ',' << fixed(r.mean_distance_ok_m, 1)
+                << "\n";
+    }
+  } else {
+    std::printf("%-8s %7s %10s %10s %10s %12s %12s  %s\n", "vmax", "flights", "crash-free",
+                "time [s]", "dist [m]", "t/crash [s]", "d/crash [m]", "crash causes");
+    for (const auto& r : rows) {
+      std::map<std::string, int> causes;
+      for (const auto& c : r.crash_causes) ++causes[c];
+      std::string cause_text;
+      for (const auto& [k, n] : causes)
+        cause_text += (cause_text.empty() ? "" : ", ") + k + " " + std::to_string(n);
+      std::printf("%-8s %7d %9.0f%% %10.1f %10.1f %12.1f %12.1f  %s\n",
+                  (fixed(r.vmax_mps, 1) + " m/s").c_str(), r.flights, 100.0 * r.crash_free_rate,
+                  r.mean_flight_time_s, r.mean_distance_m, r.mean_time_until_crash_s,
+                  r.mean_distance_until_crash_m, cause_text.empty() ? "-" : cause_text.c_str());
+    }
+  }
+  if (!a.plot.empty() && !write_file(a.plot, render_sweep_svg(world.name, rows), std::cerr)) {
+    return kExitRuntime;
+  }
+  return 0;
+}
+
+int run_worlds() {
+  for (const auto& name : bundled_world_names()) {
+    try {
+      const World w = load_world(name);
+      std::cout << name << ": " << w.description << " (" << w.obstacles.size() << " obstacles, "
+                << w.people.size() << " people, " << w.spawns.size() << " spawns)\n";
+    } catch (const WorldError& e) {
+      std::cout << name << ": cannot load: " << e.what() << "\n";
+      return kExitRuntime;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int run_bench(double sim_seconds, const std::string& world_name);  // bench_command.cpp
+
+void add_commands(CLI::App& app, int* exit_code) {
+  CLI::App* sim = app.add_subcommand(
+      "sim",
+      "2-D kinematic multi-drone simulator with VL53L5CX emulation, flown by the paper policy.");
+  sim->require_subcommand(1, 1);
+
+  auto run_args = std::make_shared<RunArgs>();
+  CLI::App* run = sim->add_subcommand(
+      "run",
+      "Fly drones in a world with the paper policy and print a summary per drone.\n"
+      "Worlds: a bundled name (see 'tofpilot sim worlds') or a YAML file (docs/world-format.md).");
+  run->add_option("--world", run_args->world, "World name or YAML file")->required();
+  run->add_option("--vmax", run_args->vmax, "Maximum forward speed in m/s (default: the world's)")
+      ->check(CLI::Range(0.05, 5.0));
+  run->add_option("--seed", run_args->seed, "Seed of every random source")->capture_default_str();
+  run->add_option("--drones", run_args->drones, "Number of drones (one per world spawn)")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  run->add_option("--duration", run_args->duration,
+                  "Flight time in s before the drones land (default: the world's)")
+      ->check(CLI::Range(1.0, 86400.0));
+  run->add_option("--cruise-height", run_args->cruise_height,
+                  "Cruise height in m (default: the world's)")
+      ->check(CLI::Range(0.2, 1.2));
+  run->add_option("--steering", run_args->steering, "on, off or world (the world's setting)")
+      ->check(CLI::IsMember({"on", "off", "world"}))
+      ->capture_default_str();
+  run->add_option("--plot", run_args->plot, "Write an SVG floor plan with the trajectories");
+  run->add_option("--colour-by", run_args->colour_by,
+                  "Trajectory colour in the plot: speed or time")
+      ->check(CLI::IsMember({"speed", "time"}))
+      ->capture_default_str();
+  run->add_flag("--json", run_args->json, "One JSON object per drone on stdout (no progress bar)");
+  run->add_flag("--ideal-sensor", run_args->ideal_sensor,
+                "Exact distances, every hit valid (isolates the policy from sensor effects)");
+  run->callback([run_args, exit_code] { *exit_code = run_run(*run_args); });
+
+  auto sweep_args = std::make_shared<SweepArgs>();
+  CLI::App* sweep = sim->add_subcommand(
+      "sweep", "The paper's reliability test: many flights per speed, crash-free rate and means.");
+  sweep->add_option("--world", sweep_args->world, "World name or YAML file")->required();
+  sweep->add_option("--vmax", sweep_args->vmax_list, "Comma-separated speeds in m/s")
+      ->capture_default_str();
+  sweep
+      ->add_option("--flights", sweep_args->flights,
+                   "Flights per speed (flight k: spawn k, seed+k)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  sweep
+      ->add_option("--jobs", sweep_args->jobs,
+                   "Flights run in parallel (results do not depend on it)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  sweep->add_option("--seed", sweep_args->seed, "Base seed")->capture_default_str();
+  sweep
+      ->add_option("--duration", sweep_args->duration,
+                   "Flight time per flight in s (default: the world's)")
+      ->check(CLI::Range(1.0, 86400.0));
+  sweep->add_option("--format", sweep_args->format, "table, csv or json")
+      ->check(CLI::IsMember({"table", "csv", "json"}))
+      ->capture_default_str();
+  sweep->add_flag("--json", sweep_args->json, "Same as --format json");
+  sweep->add_option("--plot", sweep_args->plot, "Write an SVG bar chart like the paper's figure");
+  sweep->callback([sweep_args, exit_code] { *exit_code = run_sweep_command(*sweep_args); });
+
+  auto bench_seconds = std::make_shared<double>(60.0);
+  auto bench_world = std::make_shared<std::string>("hall");
+  CLI::App* bench =
+      sim->add_subcommand("bench",
+                          "Real-time factor for 1, 10 and 100 drones on one core. Last line:\n"
+                          "  sim realtime factor: n1=<x> n10=<x> n100=<x>");
+  bench->add_option("--seconds", *bench_seconds, "Simulated seconds per drone count")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
+  bench->add_option("--world", *bench_world, "World (needs 100 spawns)")->capture_default_str();
+  bench->callback([bench_seconds, bench_world, exit_code] {
+    *exit_code = run_bench(*bench_seconds, *bench_world);
+  });
+
+  CLI::App* worlds = sim->add_subcommand("worlds", "List the bundled worlds.");
+  worlds->callback([exit_code] { *exit_code = run_worlds(); });
+}
+
+}  // namespace tofpilot::sim::cli

@@ -1,0 +1,133 @@
+// SPDX-License-Identifier: Apache-2.0
+// Kinematic Crazyflie-class drone: velocity/yaw-rate/height tracking with first-order responses
+// and acceleration limits, attitude from acceleration, the commander watchdog, take-off and
+// landing, a battery, and a state estimate that differs from ground truth.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+#include "tofpilot/idl/messages.hpp"
+#include "tofpilot/sim/geometry.hpp"
+#include "tofpilot/sim/rng.hpp"
+#include "tofpilot/sim/scene.hpp"
+
+namespace tofpilot::sim {
+
+/// Physical and firmware constants of the model. Defaults: Crazyflie 2.1 with the paper's
+/// 35 g set-up (docs/simulator.md gives the source of each).
+struct DroneParams {
+  double body_radius_m = 0.065;  ///< propeller tips: 92 mm motor diagonal + props
+  double body_half_height_m = 0.03;
+  double velocity_tau_s = 0.2;  ///< horizontal velocity response
+  double max_accel_mps2 = 3.6;  ///< tilt-limited: the velocity controller's 20 deg limit
+  double tilt_tau_s = 0.1;      ///< attitude response: acceleration lags its command
+  double yaw_rate_tau_s = 0.08;
+  double height_tau_s = 0.3;
+  double max_vz_mps = 1.0;
+  double takeoff_speed_mps = 0.33;    ///< firmware app: 1 cm per 30 ms
+  double landing_speed_mps = 0.25;    ///< firmware app: 1 cm per 40 ms
+  double landing_cutoff_m = 0.08;     ///< motors off below this height
+  double hold_timeout_s = 0.5;        ///< commander watchdog: level and hold
+  double motors_off_timeout_s = 2.0;  ///< commander watchdog: motors off
+  // State estimate (Flow deck + EKF): after hard braking the velocity estimate lags the truth,
+  // so the drone drifts on while it believes it has stopped (paper: ~0.13 m/s after braking
+  // from 3 m/s, decaying within ~4 s, longer next to walls).
+  double brake_decel_threshold_mps2 = 2.0;
+  double brake_error_gain = 0.045;  ///< estimate error per m/s of hard braking
+  double estimate_error_tau_s = 1.3;
+  double estimate_error_tau_near_wall_s = 3.5;
+  double near_wall_m = 0.5;
+  double velocity_noise_mps = 0.01;  ///< white noise on the reported velocity
+  /// Slowly wandering velocity-estimate bias (optical flow over texture, air currents): the
+  /// hover drift of a real Crazyflie. Ornstein-Uhlenbeck, per axis.
+  double drift_sigma_mps = 0.04;
+  double drift_tau_s = 1.5;
+  // Battery: hover reaches the low-voltage warning (3.2 V held 5 s) after 7'22" (paper).
+  double hover_to_low_voltage_s = 437.0;
+  double speed_power_per_mps = 0.2;  ///< extra drain per m/s of speed (maze: ~6.5 min)
+  double idle_power = 0.02;          ///< on the ground, motors off
+  double low_voltage_v = 3.2;
+};
+
+/// What the drone is doing.
+enum class DronePhase : std::uint8_t {
+  kLanded,     ///< on the floor, motors off
+  kTakingOff,  ///< climbing to the take-off height
+  kHovering,   ///< airborne, holding position, not streamed (no watchdog)
+  kFlying,     ///< following streamed setpoints (watchdog armed)
+  kLanding,    ///< descending to the floor
+  kFalling,    ///< motors off in the air (watchdog or emergency stop)
+  kCrashed,
+};
+[[nodiscard]] std::string_view to_string(DronePhase phase) noexcept;
+
+/// Why the drone ended on the floor.
+enum class LandingCause : std::uint8_t {
+  kNone,
+  kLandCommand,  ///< a land command (reason read from the battery at that time)
+  kWatchdog,     ///< no setpoint for motors_off_timeout_s
+  kEmergencyStop,
+};
+
+struct DroneTruth {
+  Vec3 position{};
+  Vec2 velocity_mps{};  ///< world frame
+  double vz_mps = 0.0;
+  double yaw_rad = 0.0;
+  double yaw_rate_rad_s = 0.0;
+  double pitch_rad = 0.0;  ///< nose down positive
+  double roll_rad = 0.0;   ///< right side down positive
+  Vec2 accel_mps2{};       ///< world frame, last step
+};
+
+class DroneModel {
+ public:
+  DroneModel(const DroneParams& params, Vec2 spawn, double yaw_rad, double floor_z_m,
+             std::uint64_t seed, int index);
+
+  /// Applies one command at simulation time now_s (setpoints feed the watchdog).
+  void apply(const idl::Command& command, double now_s) noexcept;
+  /// Advances by dt_s. `near_wall` slows the estimate-error decay (wall effect).
+  void step(double dt_s, double now_s, bool near_wall) noexcept;
+  /// Stops the drone where it is (after a collision).
+  void crash() noexcept;
+
+  [[nodiscard]] const DroneTruth& truth() const noexcept { return truth_; }
+  [[nodiscard]] DronePhase phase() const noexcept { return phase_; }
+  [[nodiscard]] bool airborne() const noexcept {
+    return phase_ != DronePhase::kLanded && phase_ != DronePhase::kCrashed;
+  }
+  [[nodiscard]] LandingCause landing_cause() const noexcept { return landing_cause_; }
+  [[nodiscard]] double battery_v() const noexcept;
+  [[nodiscard]] double state_of_charge() const noexcept { return charge_; }
+  /// Set the remaining charge (0..1): tests and scenarios that start with a used battery.
+  void set_state_of_charge(double charge) noexcept { charge_ = charge; }
+  [[nodiscard]] Vec2 estimated_position() const noexcept { return est_position_; }
+  [[nodiscard]] Vec2 estimated_velocity() const noexcept {
+    return truth_.velocity_mps - estimate_error_ - drift_mps_;
+  }
+  [[nodiscard]] Vec2 estimate_error() const noexcept { return estimate_error_; }
+  /// Fills the drone's own report (estimate, not truth); seq and stamp are the caller's.
+  void fill_state(idl::DroneState* out) noexcept;
+  /// The hover setpoint being tracked, in world terms (for tests).
+  [[nodiscard]] double setpoint_z_m() const noexcept { return z_sp_; }
+
+ private:
+  DroneParams p_;
+  Rng rng_;
+  double floor_z_m_;
+  DronePhase phase_ = DronePhase::kLanded;
+  LandingCause landing_cause_ = LandingCause::kNone;
+  DroneTruth truth_{};
+  // Setpoint being tracked (body-frame velocity, yaw rate, absolute height).
+  double vx_sp_ = 0.0, vy_sp_ = 0.0, yaw_rate_sp_ = 0.0, z_sp_ = 0.0;
+  double takeoff_target_z_ = 0.0;
+  double last_setpoint_s_ = 0.0;
+  Vec2 estimate_error_{};
+  Vec2 drift_mps_{};
+  Vec2 est_position_{};
+  double charge_ = 1.0;  // 1 full .. 0 at the low-voltage point under hover load
+};
+
+}  // namespace tofpilot::sim

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: Apache-2.0
+// The lockstep engine: N drones in one world, a fixed tick, the sensor and state schedules,
+// people, collisions, and the per-drone flight metrics. Deterministic for a given seed.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tofpilot/sim/controller.hpp"
+#include "tofpilot/sim/drone_model.hpp"
+#include "tofpilot/sim/plot.hpp"
+#include "tofpilot/sim/scene.hpp"
+#include "tofpilot/sim/tof_emulator.hpp"
+#include "tofpilot/sim/world.hpp"
+
+namespace tofpilot::sim {
+
+struct SimConfig {
+  int drones = 1;
+  std::uint64_t seed = 7;
+  double tick_hz = 300.0;        ///< physics and scheduling tick; sensor/state rates divide it
+  double state_rate_hz = 100.0;  ///< DroneState publication
+  double max_time_s = 60.0;      ///< the run stops here even if drones still fly
+  /// Flight timer the controller was given (0 = none): only to name the landing reason.
+  double flight_time_s = 0.0;
+  double track_rate_hz = 20.0;  ///< trajectory samples kept for plots and metrics
+  int spawn_offset = 0;         ///< drone i takes off from spawns[(i + offset) % spawns]
+  double spawn_jitter_m = 0.0;
+  double spawn_yaw_jitter_deg = 0.0;
+  DroneParams drone{};
+  TofConfig tof{};
+  /// Drone i has id first_drone_id + i on the topics.
+  std::uint16_t first_drone_id = 1;
+
+  /// Throws std::invalid_argument naming the field.
+  void validate(const World& world) const;
+};
+
+/// Per-drone result of a run: the `sim run --json` object.
+struct FlightSummary {
+  std::uint16_t drone_id = 0;
+  bool crashed = false;
+  std::string crash_cause;  ///< "" | "obstacle <name> (<material>)" | "person <name>" | ...
+  std::string crash_kind;   ///< "" | material name | "person" | "drone" | "ceiling"
+  double crash_time_s = 0.0;
+  Vec2 crash_position{};
+  std::string landing_reason;        ///< battery_low, flight_timer, land_command, watchdog, ...
+  bool airborne_at_end = false;      ///< still flying when the run's time ran out
+  double flight_time_s = 0.0;        ///< take-off to touch-down, crash or end of run
+  double distance_m = 0.0;           ///< ground-truth path length
+  double distance_estimate_m = 0.0;  ///< from the drone's own estimate (the paper's measure)
+  double mean_speed_mps = 0.0;
+  double max_speed_mps = 0.0;
+  double min_clearance_m = 0.0;  ///< closest approach of the body to anything (<= 0: contact)
+  std::optional<double> stop_distance_m;  ///< closest distance ahead once stopped (braking)
+  std::vector<std::string> regions_reached;
+  std::uint64_t depth_frames = 0;
+  std::uint64_t commands = 0;
+};
+
+class Simulation {
+ public:
+  /// `world` and `controller` must outlive the simulation. Throws std::invalid_argument for a
+  /// bad configuration (more drones than spawns, impossible rates).
+  Simulation(const World& world, const SimConfig& config, Controller* controller);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// Advances one tick. Returns false once the run is over (every drone that flew is down,
+  /// or max_time_s is reached).
+  bool step();
+  /// Steps to the end; `progress` is called once per simulated second with the time.
+  void run(const std::function<void(double sim_time_s)>& progress = {});
+
+  [[nodiscard]] std::uint64_t tick() const noexcept;
+  [[nodiscard]] double time_s() const noexcept;
+  [[nodiscard]] std::uint64_t time_ns() const noexcept;
+  [[nodiscard]] bool finished() const noexcept;
+  [[nodiscard]] int drone_count() const noexcept;
+  [[nodiscard]] const DroneModel& drone(int index) const;
+  [[nodiscard]] const Scene& scene() const noexcept;
+  [[nodiscard]] std::vector<FlightSummary> summaries() const;
+  [[nodiscard]] std::vector<PlotTrack> tracks() const;
+  /// Positions of the people now (index = World::people index).
+  [[nodiscard]] std::vector<Vec2> person_positions() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tofpilot::sim

@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: Apache-2.0
+// Batch flights with the paper policy in-process: one run (`sim run`) and the speed sweep of
+// the paper's reliability test (`sim sweep`).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tofpilot/sim/engine.hpp"
+#include "tofpilot/sim/plot.hpp"
+#include "tofpilot/sim/world.hpp"
+
+namespace tofpilot::sim {
+
+/// The knobs of `sim run`; unset ones come from the world's RunDefaults.
+struct RunOptions {
+  std::optional<double> vmax_mps;
+  std::optional<double> duration_s;  ///< flight timer (the app's ToFly)
+  std::optional<double> cruise_height_m;
+  std::optional<bool> steering;
+  std::uint64_t seed = 7;
+  int drones = 1;
+  int spawn_offset = 0;
+  bool realistic_sensor = true;  ///< false: ideal ToF (exact, always valid)
+  /// Extra simulated time after the flight timer for landing (and the hard stop).
+  double landing_margin_s = 20.0;
+};
+
+struct RunResult {
+  std::vector<FlightSummary> summaries;
+  std::vector<PlotTrack> tracks;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+};
+
+/// The SimConfig and controller configuration a RunOptions stands for (for callers that drive
+/// the engine themselves, e.g. over DDS).
+[[nodiscard]] SimConfig make_sim_config(const World& world, const RunOptions& options);
+
+/// Flies `options.drones` drones with the paper policy until they are down or time is up.
+/// `progress(sim_s, max_s)` is called about once per simulated second.
+[[nodiscard]] RunResult run_paper_flight(const World& world, const RunOptions& options,
+                                         const std::function<void(double, double)>& progress = {});
+
+struct SweepOptions {
+  std::vector<double> vmax_mps{0.5, 1.0, 1.5, 2.0};
+  int flights = 20;  ///< per speed; flight k uses spawn k and seed base_seed + k
+  int jobs = 1;      ///< worker threads
+  std::uint64_t base_seed = 7;
+  std::optional<double> duration_s;
+  bool realistic_sensor = true;
+};
+
+/// The reliability table: one row per vmax, flights run in parallel on `jobs` threads; the
+/// result does not depend on `jobs`. `progress(done, total)` after each flight.
+[[nodiscard]] std::vector<SweepRow> run_sweep(const World& world, const SweepOptions& options,
+                                              const std::function<void(int, int)>& progress = {});
+
+}  // namespace tofpilot::sim

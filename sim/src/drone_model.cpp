@@ -1,0 +1,250 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tofpilot/sim/drone_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tofpilot::sim {
+namespace {
+
+constexpr double kGravityMps2 = 9.81;
+
+double wrap_angle(double a) noexcept {
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a < -kPi) a += 2.0 * kPi;
+  return a;
+}
+
+// Loaded LiPo voltage against the charge left before the 3.2 V point (1 = full).
+double loaded_voltage(double charge) noexcept {
+  struct Knot {
+    double charge, volts;
+  };
+  static constexpr Knot kCurve[] = {{0.0, 3.20},  {0.03, 3.32}, {0.10, 3.45}, {0.30, 3.60},
+                                    {0.60, 3.75}, {0.90, 3.90}, {1.00, 4.05}};
+  if (charge <= 0.0) return 3.20 + 2.0 * charge;  // steep knee past the warning point
+  for (std::size_t i = 1; i < std::size(kCurve); ++i) {
+    if (charge <= kCurve[i].charge) {
+      const double f = (charge - kCurve[i - 1].charge) / (kCurve[i].charge - kCurve[i - 1].charge);
+      return kCurve[i - 1].volts + f * (kCurve[i].volts - kCurve[i - 1].volts);
+    }
+  }
+  return kCurve[std::size(kCurve) - 1].volts;
+}
+
+}  // namespace
+
+std::string_view to_string(DronePhase phase) noexcept {
+  switch (phase) {
+    case DronePhase::kLanded: return "landed";
+    case DronePhase::kTakingOff: return "taking_off";
+    case DronePhase::kHovering: return "hovering";
+    case DronePhase::kFlying: return "flying";
+    case DronePhase::kLanding: return "landing";
+    case DronePhase::kFalling: return "falling";
+    case DronePhase::kCrashed: return "crashed";
+  }
+  return "?";
+}
+
+DroneModel::DroneModel(const DroneParams& params, Vec2 spawn, double yaw_rad, double floor_z_m,
+                       std::uint64_t seed, int index)
+    : p_(params),
+      rng_(Rng::stream(seed, 0xD0000 + static_cast<std::uint64_t>(index))),
+      floor_z_m_(floor_z_m) {
+  truth_.position = {spawn.x, spawn.y, floor_z_m};
+  truth_.yaw_rad = yaw_rad;
+  est_position_ = spawn;
+  z_sp_ = floor_z_m;
+}
+
+double DroneModel::battery_v() const noexcept {
+  const bool loaded = airborne() && phase_ != DronePhase::kFalling;
+  return loaded_voltage(charge_) + (loaded ? 0.0 : 0.1);
+}
+
+void DroneModel::apply(const idl::Command& command, double now_s) noexcept {
+  switch (command.mode) {
+    case idl::CommandMode::kIdle: break;
+    case idl::CommandMode::kTakeOff:
+      if (phase_ == DronePhase::kLanded) {
+        phase_ = DronePhase::kTakingOff;
+        landing_cause_ = LandingCause::kNone;
+        takeoff_target_z_ = floor_z_m_ + std::max(0.1, static_cast<double>(command.z_m));
+        z_sp_ = truth_.position.z;
+      }
+      break;
+    case idl::CommandMode::kVelocity:
+      // Streamed setpoints outrank the high-level commander (take-off, hover, landing), as in
+      // the firmware; a landed drone needs a take-off first (a simulator rule).
+      if (phase_ == DronePhase::kTakingOff || phase_ == DronePhase::kHovering ||
+          phase_ == DronePhase::kFlying || phase_ == DronePhase::kLanding) {
+        phase_ = DronePhase::kFlying;
+        vx_sp_ = command.vx_mps;
+        vy_sp_ = command.vy_mps;
+        yaw_rate_sp_ = deg_to_rad(command.yaw_rate_dps);
+        z_sp_ = floor_z_m_ + static_cast<double>(command.z_m);
+        last_setpoint_s_ = now_s;
+      }
+      break;
+    case idl::CommandMode::kLand:
+      if (phase_ == DronePhase::kTakingOff || phase_ == DronePhase::kHovering ||
+          phase_ == DronePhase::kFlying) {
+        phase_ = DronePhase::kLanding;
+        landing_cause_ = LandingCause::kLandCommand;
+        z_sp_ = truth_.position.z;
+      }
+      break;
+    case idl::CommandMode::kEmergencyStop:
+      if (airborne() && phase_ != DronePhase::kFalling) {
+        phase_ = DronePhase::kFalling;
+        landing_cause_ = LandingCause::kEmergencyStop;
+      }
+      break;
+  }
+}
+
+void DroneModel::crash() noexcept {
+  phase_ = DronePhase::kCrashed;
+  truth_.velocity_mps = {};
+  truth_.vz_mps = 0.0;
+  truth_.yaw_rate_rad_s = 0.0;
+  truth_.accel_mps2 = {};
+}
+
+void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
+  const double speed = norm(truth_.velocity_mps);
+  const bool motors_on = airborne() && phase_ != DronePhase::kFalling;
+  charge_ -= (motors_on ? 1.0 + p_.speed_power_per_mps * speed : p_.idle_power) * dt_s /
+             p_.hover_to_low_voltage_s;
+  if (!airborne()) return;
+
+  if (phase_ == DronePhase::kFalling) {
+    truth_.vz_mps -= kGravityMps2 * dt_s;
+    truth_.velocity_mps = truth_.velocity_mps * std::exp(-dt_s / 0.5);
+    truth_.position.x += truth_.velocity_mps.x * dt_s;
+    truth_.position.y += truth_.velocity_mps.y * dt_s;
+    truth_.position.z += truth_.vz_mps * dt_s;
+    est_position_ = est_position_ + truth_.velocity_mps * dt_s;
+    if (truth_.position.z <= floor_z_m_) {
+      truth_.position.z = floor_z_m_;
+      truth_.velocity_mps = {};
+      truth_.vz_mps = 0.0;
+      truth_.yaw_rate_rad_s = 0.0;
+      phase_ = DronePhase::kLanded;
+    }
+    return;
+  }
+
+  Vec2 v_cmd{};  // world frame
+  double yaw_rate_cmd = 0.0;
+  switch (phase_) {
+    case DronePhase::kTakingOff:
+      z_sp_ = std::min(takeoff_target_z_, z_sp_ + p_.takeoff_speed_mps * dt_s);
+      if (z_sp_ >= takeoff_target_z_ && std::abs(truth_.position.z - takeoff_target_z_) < 0.03) {
+        phase_ = DronePhase::kHovering;
+      }
+      break;
+    case DronePhase::kHovering: break;
+    case DronePhase::kFlying: {
+      const double silent_s = now_s - last_setpoint_s_;
+      if (silent_s > p_.motors_off_timeout_s) {
+        phase_ = DronePhase::kFalling;
+        landing_cause_ = LandingCause::kWatchdog;
+        return;
+      }
+      if (silent_s <= p_.hold_timeout_s) {
+        v_cmd = rotate({vx_sp_, vy_sp_}, truth_.yaw_rad);
+        yaw_rate_cmd = yaw_rate_sp_;
+      }  // else: level and hold (zero velocity and yaw rate, keep the height)
+      break;
+    }
+    case DronePhase::kLanding:
+      z_sp_ -= p_.landing_speed_mps * dt_s;
+      if (truth_.position.z < floor_z_m_ + p_.landing_cutoff_m) {
+        phase_ = DronePhase::kFalling;  // motors off for the last centimetres
+        return;
+      }
+      break;
+    default: break;
+  }
+
+  // Ornstein-Uhlenbeck drift of the estimate, exact discretisation.
+  if (p_.drift_sigma_mps > 0.0) {
+    const double keep = std::exp(-dt_s / p_.drift_tau_s);
+    const double kick = p_.drift_sigma_mps * std::sqrt(1.0 - keep * keep);
+    drift_mps_ = drift_mps_ * keep + Vec2{kick * rng_.normal(), kick * rng_.normal()};
+  }
+  // The velocity controller tracks the estimate, so an estimate error becomes real drift.
+  const Vec2 v_est = estimated_velocity();
+  Vec2 accel_cmd = (v_cmd - v_est) * (1.0 / p_.velocity_tau_s);
+  const double a_norm = norm(accel_cmd);
+  if (a_norm > p_.max_accel_mps2) accel_cmd = accel_cmd * (p_.max_accel_mps2 / a_norm);
+  // The body has to tilt before it accelerates: first-order attitude response.
+  const Vec2 accel =
+      truth_.accel_mps2 + (accel_cmd - truth_.accel_mps2) * (1.0 - std::exp(-dt_s / p_.tilt_tau_s));
+  truth_.velocity_mps = truth_.velocity_mps + accel * dt_s;
+  truth_.accel_mps2 = accel;
+
+  const double v_norm = norm(truth_.velocity_mps);
+  if (v_norm > 0.05) {
+    const Vec2 along = truth_.velocity_mps * (1.0 / v_norm);
+    const double decel = -dot(accel, along);
+    if (decel > p_.brake_decel_threshold_mps2) {
+      estimate_error_ = estimate_error_ + along * (p_.brake_error_gain * decel * dt_s);
+    }
+  }
+  const double tau_e = near_wall ? p_.estimate_error_tau_near_wall_s : p_.estimate_error_tau_s;
+  estimate_error_ = estimate_error_ * std::exp(-dt_s / tau_e);
+
+  truth_.position.x += truth_.velocity_mps.x * dt_s;
+  truth_.position.y += truth_.velocity_mps.y * dt_s;
+  est_position_ = est_position_ + estimated_velocity() * dt_s;
+
+  truth_.yaw_rate_rad_s +=
+      (yaw_rate_cmd - truth_.yaw_rate_rad_s) * (1.0 - std::exp(-dt_s / p_.yaw_rate_tau_s));
+  truth_.yaw_rad = wrap_angle(truth_.yaw_rad + truth_.yaw_rate_rad_s * dt_s);
+
+  truth_.vz_mps =
+      std::clamp((z_sp_ - truth_.position.z) / p_.height_tau_s, -p_.max_vz_mps, p_.max_vz_mps);
+  truth_.position.z += truth_.vz_mps * dt_s;
+
+  // Tilt that produces the horizontal acceleration: nose down to speed up forward, right side
+  // down to accelerate right.
+  const Vec2 a_body = rotate(accel, -truth_.yaw_rad);
+  truth_.pitch_rad = std::atan2(a_body.x, kGravityMps2);
+  truth_.roll_rad = -std::atan2(a_body.y, kGravityMps2);
+}
+
+void DroneModel::fill_state(idl::DroneState* out) noexcept {
+  using idl::FlightMode;
+  FlightMode mode = FlightMode::kFlying;
+  switch (phase_) {
+    case DronePhase::kLanded: mode = FlightMode::kLanded; break;
+    case DronePhase::kTakingOff: mode = FlightMode::kTakingOff; break;
+    case DronePhase::kHovering:
+    case DronePhase::kFlying: mode = FlightMode::kFlying; break;
+    case DronePhase::kLanding:
+    case DronePhase::kFalling: mode = FlightMode::kLanding; break;
+    case DronePhase::kCrashed: mode = FlightMode::kCrashed; break;
+  }
+  out->flight_mode = mode;
+  const double volts = battery_v();
+  out->battery_state =
+      volts < p_.low_voltage_v ? idl::BatteryState::kLowPower : idl::BatteryState::kOnBattery;
+  const Vec2 v_est = estimated_velocity() + Vec2{p_.velocity_noise_mps * rng_.normal(),
+                                                 p_.velocity_noise_mps * rng_.normal()};
+  const Vec2 v_body = rotate(v_est, -truth_.yaw_rad);
+  out->position_m = {static_cast<float>(est_position_.x), static_cast<float>(est_position_.y),
+                     static_cast<float>(truth_.position.z - floor_z_m_)};
+  out->velocity_mps = {static_cast<float>(v_est.x), static_cast<float>(v_est.y),
+                       static_cast<float>(truth_.vz_mps)};
+  out->body_velocity_mps = {static_cast<float>(v_body.x), static_cast<float>(v_body.y),
+                            static_cast<float>(truth_.vz_mps)};
+  out->roll_deg = static_cast<float>(rad_to_deg(truth_.roll_rad));
+  out->pitch_deg = static_cast<float>(rad_to_deg(truth_.pitch_rad));
+  out->yaw_deg = static_cast<float>(rad_to_deg(truth_.yaw_rad));
+  out->battery_v = static_cast<float>(volts);
+}
+
+}  // namespace tofpilot::sim
