@@ -14,5 +14,13 @@ function(tofpilot_add_gtest)
   target_compile_definitions(${name} PRIVATE
     TOFPILOT_SHARED_DIR="${TOFPILOT_SHARED_DIR}"
     TOFPILOT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${comp};${ARG_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_LIST ${name}_TESTS)
+  # Labels are set after discovery from the discovered list: passed through
+  # gtest_discover_tests' PROPERTIES, a list loses every label after the first.
+  set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${labels_file}
+       "if(${name}_TESTS)\n"
+       "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${comp};${ARG_LABELS}\")\n"
+       "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()

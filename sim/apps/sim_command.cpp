@@ -144,6 +144,8 @@ struct RunArgs {
   std::string colour_by = "speed";
   bool json = false;
   bool ideal_sensor = false;
+  int zones = 8;
+  double tof_hz = NAN;
 };
 
 int run_run(const RunArgs& a) {
@@ -162,6 +164,8 @@ int run_run(const RunArgs& a) {
   options.seed = a.seed;
   options.drones = a.drones;
   options.realistic_sensor = !a.ideal_sensor;
+  options.tof_zones_per_side = a.zones;
+  options.tof_rate_hz = std::isnan(a.tof_hz) ? (a.zones == 4 ? 60.0 : 15.0) : a.tof_hz;
   RunResult result;
   try {
     ProgressBar bar(!a.json);
@@ -355,6 +359,11 @@ void add_commands(CLI::App& app, int* exit_code) {
       ->check(CLI::IsMember({"speed", "time"}))
       ->capture_default_str();
   run->add_flag("--json", run_args->json, "One JSON object per drone on stdout (no progress bar)");
+  run->add_option("--zones", run_args->zones, "ToF zones per side: 8 (8x8) or 4 (4x4)")
+      ->check(CLI::IsMember({4, 8}))
+      ->capture_default_str();
+  run->add_option("--tof-hz", run_args->tof_hz,
+                  "ToF frame rate in Hz (default 15 at 8x8, 60 at 4x4; must divide 300)");
   run->add_flag("--ideal-sensor", run_args->ideal_sensor,
                 "Exact distances, every hit valid (isolates the policy from sensor effects)");
   run->callback([run_args, exit_code] { *exit_code = run_run(*run_args); });

@@ -80,9 +80,9 @@ void DroneModel::apply(const idl::Command& command, double now_s) noexcept {
       if (phase_ == DronePhase::kTakingOff || phase_ == DronePhase::kHovering ||
           phase_ == DronePhase::kFlying || phase_ == DronePhase::kLanding) {
         phase_ = DronePhase::kFlying;
-        vx_sp_ = command.vx_mps;
-        vy_sp_ = command.vy_mps;
-        yaw_rate_sp_ = deg_to_rad(command.yaw_rate_dps);
+        vx_sp_ = static_cast<double>(command.vx_mps);
+        vy_sp_ = static_cast<double>(command.vy_mps);
+        yaw_rate_sp_ = deg_to_rad(static_cast<double>(command.yaw_rate_dps));
         z_sp_ = floor_z_m_ + static_cast<double>(command.z_m);
         last_setpoint_s_ = now_s;
       }

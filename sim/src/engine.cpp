@@ -15,6 +15,7 @@ constexpr double kNearSearchM = 0.3;     // per-tick clearance search (crashes, 
 constexpr double kFarSearchM = 2.0;      // per-sample clearance search
 constexpr double kStoppedMps = 0.1;      // "stopped" for the braking metric
 constexpr double kBrakeFromMps = 0.5;    // ... after having flown at least this fast
+constexpr double kStopWindowS = 2.0;     // stop distance: braking and settling
 constexpr double kDroneHashCellM = 1.0;  // drone-drone collision hash
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
@@ -63,6 +64,7 @@ struct DroneRecord {
   std::uint64_t depth_frames = 0;
   std::uint64_t commands = 0;
   double first_setpoint_s = -1.0;
+  double first_stop_s = -1.0;
   PlotTrack track;
 };
 
@@ -82,7 +84,8 @@ void SimConfig::validate(const World& world) const {
   tof.validate();
   const double per_frame = tick_hz / tof.rate_hz;
   if (std::abs(per_frame - std::round(per_frame)) > 1e-6) {
-    fail("tof.rate_hz", "the tick rate must be a multiple of the sensor rate");
+    fail("tof.rate_hz", "must divide the " + std::to_string(static_cast<int>(tick_hz)) +
+                            " Hz simulation tick (e.g. 15, 12, 10, 60, 30, 20)");
   }
   const double per_state = tick_hz / state_rate_hz;
   if (!(state_rate_hz > 0.0) || std::abs(per_state - std::round(per_state)) > 1e-6) {
@@ -356,8 +359,11 @@ struct Simulation::Impl {
     const Clearance c = scene.clearance(p, config.drone.body_radius_m, t.position.z - hh,
                                         t.position.z + hh, kFarSearchM);
     if (c.obstacle >= 0) d.min_clearance_m = std::min(d.min_clearance_m, c.distance_m);
-    if (speed > kBrakeFromMps) d.braked = true;
-    if (d.braked && speed < kStoppedMps) {
+    if (speed > kBrakeFromMps && d.first_stop_s < 0.0) d.braked = true;
+    if (d.braked && speed < kStoppedMps && d.first_stop_s < 0.0) d.first_stop_s = now_s();
+    // The braking result: the closest distance ahead from the first stop until the drone has
+    // settled (later hover drift is not braking).
+    if (d.first_stop_s >= 0.0 && now_s() <= d.first_stop_s + kStopWindowS) {
       // Distance from the sensor to what is straight ahead at flight height.
       const Vec3 dir{std::cos(t.yaw_rad), std::sin(t.yaw_rad), 0.0};
       const double fwd = config.tof.mount_forward_m;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tofpilot/sim/runner.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -18,6 +19,8 @@ PaperControllerConfig make_controller_config(const World& world, const RunOption
       static_cast<float>(options.cruise_height_m.value_or(world.run.cruise_height_m));
   c.steering = options.steering.value_or(world.run.steering);
   c.flight_time_s = options.duration_s.value_or(world.run.duration_s);
+  // The core's accel limits and relax steps are per nominal frame period.
+  c.params.frame_period_s = static_cast<float>(1.0 / options.tof_rate_hz);
   return c;
 }
 
@@ -33,6 +36,10 @@ SimConfig make_sim_config(const World& world, const RunOptions& options) {
   config.spawn_jitter_m = world.run.spawn_jitter_m;
   config.spawn_yaw_jitter_deg = world.run.spawn_yaw_jitter_deg;
   config.tof.realistic = options.realistic_sensor;
+  config.tof.zones_per_side = options.tof_zones_per_side;
+  config.tof.rate_hz = options.tof_rate_hz;
+  // The sensor's latency budget is part of its period: keep it within a faster period.
+  config.tof.latency_s = std::min(config.tof.latency_s, 0.75 / options.tof_rate_hz);
   return config;
 }
 

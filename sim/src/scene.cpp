@@ -72,6 +72,11 @@ Scene::Scene(const World& world, double cell_m) : world_(&world), cell_m_(cell_m
   }
   if (n == 0) return;
   origin_ = all.min;
+  // Keep the grid to a few million cells whatever the world's extent.
+  constexpr double kMaxCells = 4.0e6;
+  const double area_cells =
+      ((all.max.x - all.min.x) / cell_m_ + 1.0) * ((all.max.y - all.min.y) / cell_m_ + 1.0);
+  if (area_cells > kMaxCells) cell_m_ *= std::sqrt(area_cells / kMaxCells);
   nx_ = std::max(1, static_cast<int>(std::ceil((all.max.x - all.min.x) / cell_m_ + 1e-9)));
   ny_ = std::max(1, static_cast<int>(std::ceil((all.max.y - all.min.y) / cell_m_ + 1e-9)));
   // Two passes (count, fill) so the index is two flat arrays.
@@ -431,15 +436,19 @@ void intersect_body(const Body& b, const Vec3& o, const Vec3& d, double max_t,
   const Vec2 o2{o.x, o.y}, d2{d.x, d.y};
   const Vec2 f = o2 - b.center;
   const double a = dot(d2, d2);
-  if (a < 1e-15) return;
-  const double bb = 2.0 * dot(f, d2);
   const double c = dot(f, f) - b.radius_m * b.radius_m;
-  const double disc = bb * bb - 4.0 * a * c;
-  if (disc < 0.0) return;
-  const double sq = std::sqrt(disc);
-  const double t1 = (-bb + sq) / (2.0 * a);
-  if (t1 < 0.0) return;
-  const double t0 = std::max((-bb - sq) / (2.0 * a), 0.0);
+  double t0 = 0.0, t1 = kInf;
+  if (a < 1e-15) {
+    if (c > 0.0) return;  // vertical ray beside the body; under or over it: the end faces
+  } else {
+    const double bb = 2.0 * dot(f, d2);
+    const double disc = bb * bb - 4.0 * a * c;
+    if (disc < 0.0) return;
+    const double sq = std::sqrt(disc);
+    t1 = (-bb + sq) / (2.0 * a);
+    if (t1 < 0.0) return;
+    t0 = std::max((-bb - sq) / (2.0 * a), 0.0);
+  }
   bool horizontal = false;
   const double t = enter_slab(t0, t1, o.z, d.z, b.z_min_m, b.z_max_m, &horizontal);
   const double limit = best->kind == TargetKind::kNone ? max_t : std::min(max_t, best->range_m);

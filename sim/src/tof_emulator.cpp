@@ -98,9 +98,17 @@ TofEmulator::TofEmulator(const TofConfig& config, std::uint64_t seed)
   for (int row = 0; row < n; ++row) {
     for (int col = 0; col < n; ++col) {
       const bool corner = (row == 0 || row == n - 1) && (col == 0 || col == n - 1);
-      const double gradient = 0.006 * (col - (n - 1) / 2.0) / ((n - 1) / 2.0);
-      zone_bias_m_[static_cast<std::size_t>(row * n + col)] =
-          0.024 + gradient + (corner ? 0.012 : 0.0) + bias_rng.uniform(-0.004, 0.004);
+      const double half = (n - 1) / 2.0;
+      const double gradient = 0.004 * (col - half) / half;
+      const auto zi = static_cast<std::size_t>(row * n + col);
+      // 20-42 mm: 26 mm, +-4 mm left to right, +10 mm in the corners, +-2 mm per zone.
+      zone_bias_m_[zi] =
+          0.026 + gradient + (corner ? 0.010 : 0.0) + bias_rng.uniform(-0.002, 0.002);
+      // Noise highest in the corners (paper: 3.4-7.3 mm per pixel at 1 m): x0.65 at the
+      // centre to x1.25 in the corners of the base sigma.
+      const double r2 =
+          ((row - half) * (row - half) + (col - half) * (col - half)) / (2 * half * half);
+      zone_sigma_scale_[zi] = 0.65 + 0.6 * r2;
     }
   }
   previous_nb_.fill(1);
@@ -246,8 +254,10 @@ void TofEmulator::measure(const Scene& scene, const BodyPose& pose, std::span<co
     const double spread_ratio = spread_m / std::max(chosen_m, 0.05);
     const double grazing_factor = std::exp(-(spread_ratio * spread_ratio) / (0.45 * 0.45));
     const bool valid = rng_.chance(validity_probability(equivalent_m) * grazing_factor);
-    const double sigma_m = 0.0015 + 0.004 * chosen_m + 0.25 * spread_m;
-    double bias_m = zone_bias_m_[static_cast<std::size_t>(zone)] * (0.5 + 0.5 * chosen_m);
+    const auto zs = static_cast<std::size_t>(zone);
+    const double sigma_m = (0.0015 + 0.004 * chosen_m) * zone_sigma_scale_[zs] + 0.25 * spread_m;
+    // The offset grows slowly with distance (a near-linear range-dependent bias).
+    double bias_m = zone_bias_m_[zs] * (0.7 + 0.3 * chosen_m);
     if (acc.material == Material::kBrown) bias_m -= 0.008;  // paper: brown's error is smaller
     const double measured_m = chosen_m + bias_m + sigma_m * rng_.normal();
     const auto measured_mm =
@@ -277,11 +287,12 @@ void TofEmulator::measure(const Scene& scene, const BodyPose& pose, std::span<co
       out->distance_mm[oi] = junk_distance();
       previous_nb_[oi] = 0;
     } else {
-      // A weak target the sensor reports but flags: signal too low (2), consistency (4),
-      // sigma (3), or 10.
+      // A weak target the sensor reports but flags: target phase (2), consistency (4), sigma
+      // (3), or no target at the previous range (10).
       const double u = rng_.uniform();
       out->nb_target[oi] = 1;
-      out->status[oi] = u < 0.3 ? 2 : u < 0.6 ? 4 : u < 0.7 ? 3 : 10;
+      // Dataset mix among the flagged zones: 10 (2.3 %), 2 and 4 (1.2 % each), 3 (0.04 %).
+      out->status[oi] = u < 0.24 ? 2 : u < 0.48 ? 4 : u < 0.49 ? 3 : 10;
       out->distance_mm[oi] = measured_mm;
       previous_nb_[oi] = 1;
     }

@@ -112,6 +112,7 @@ constexpr std::string_view kTopKeys[] = {
 constexpr std::string_view kRunKeys[] = {"vmax_mps",   "steering",       "cruise_height_m",
                                          "duration_s", "spawn_jitter_m", "spawn_yaw_jitter_deg"};
 constexpr std::string_view kShapeKeys[] = {"box", "polygon", "cylinder", "wall"};
+constexpr double kMaxMagnitude = 100000.0;  // any number in a world file (m, s, deg, ...)
 constexpr std::string_view kObstacleKeys[] = {"name", "box", "polygon", "cylinder",
                                               "wall", "z",   "material"};
 constexpr std::string_view kBoxKeys[] = {"center", "size", "yaw_deg"};
@@ -350,6 +351,10 @@ class Parser {
       fail(f, "expected a number, got " + describe(f.node));
     }
     if (!std::isfinite(v)) fail(f, "must be a finite number, got " + describe(f.node));
+    // Worlds are rooms and halls: a bound keeps every derived size (grids, plots) sane.
+    if (std::abs(v) > kMaxMagnitude) {
+      fail(f, "must be within +-" + num(kMaxMagnitude) + ", got " + describe(f.node));
+    }
     return v;
   }
 

@@ -349,6 +349,58 @@ TEST(WorldLoader, CylinderAndPeople) {
   EXPECT_DOUBLE_EQ(*q.trigger_distance_m, 1.5);
 }
 
+TEST(WorldLoader, PassersByDwellAndYield) {
+  const World w = parse_ok(yaml({
+      "format: tofpilot-world/1",
+      "name: t",
+      "people:",
+      "  - waypoints: [[-1, 1], [5, 1]]",
+      "    loop: true",
+      "    dwell_s: 90",
+      "    yield_distance_m: 0",
+      "  - waypoints: [[0, 3], [1, 3]]",
+      "spawns:",
+      "  - position: [0, 0]",
+  }));
+  ASSERT_EQ(w.people.size(), 2u);
+  EXPECT_DOUBLE_EQ(w.people[0].dwell_s, 90.0);
+  EXPECT_DOUBLE_EQ(w.people[0].yield_distance_m, 0.0);
+  EXPECT_DOUBLE_EQ(w.people[1].dwell_s, 0.0);
+  EXPECT_DOUBLE_EQ(w.people[1].yield_distance_m, 1.0);  // people wait for drones by default
+}
+
+TEST(WorldRefusal, NegativeDwellAndYield) {
+  const auto world_with = [](std::string_view key_value) {
+    return yaml({
+        "format: tofpilot-world/1",
+        "name: t",
+        "people:",
+        "  - waypoints: [[-1, 1], [5, 1]]",
+        key_value,
+        "spawns:",
+        "  - position: [0, 0]",
+    });
+  };
+  EXPECT_TRUE(
+      refused(world_with("    dwell_s: -1"), 5, "people[0].dwell_s", "must not be negative"));
+  EXPECT_TRUE(refused(world_with("    yield_distance_m: -0.5"), 5, "people[0].yield_distance_m",
+                      "must not be negative"));
+}
+
+TEST(WorldRefusal, HugeCoordinate) {
+  EXPECT_TRUE(refused(yaml({
+                          "format: tofpilot-world/1",
+                          "name: t",
+                          "obstacles:",
+                          "  - box: {center: [1e9, 1], size: [1, 1]}",
+                          "    z: [0, 1]",
+                          "    material: brown",
+                          "spawns:",
+                          "  - position: [0, 0]",
+                      }),
+                      4, "obstacles[0].box.center[0]", "must be within +-100000"));
+}
+
 TEST(WorldLoader, GridExpandsRowMajorXFastest) {
   const World w = parse_ok(yaml({
       "format: tofpilot-world/1",

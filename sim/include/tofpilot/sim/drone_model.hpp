@@ -34,7 +34,7 @@ struct DroneParams {
   // so the drone drifts on while it believes it has stopped (paper: ~0.13 m/s after braking
   // from 3 m/s, decaying within ~4 s, longer next to walls).
   double brake_decel_threshold_mps2 = 2.0;
-  double brake_error_gain = 0.045;  ///< estimate error per m/s of hard braking
+  double brake_error_gain = 0.066;  ///< per m/s of hard braking: from 3 m/s, ~0.13 m/s
   double estimate_error_tau_s = 1.3;
   double estimate_error_tau_near_wall_s = 3.5;
   double near_wall_m = 0.5;

@@ -56,7 +56,10 @@ struct FlightSummary {
   double mean_speed_mps = 0.0;
   double max_speed_mps = 0.0;
   double min_clearance_m = 0.0;  ///< closest approach of the body to anything (<= 0: contact)
-  std::optional<double> stop_distance_m;  ///< closest distance ahead once stopped (braking)
+  /// Braking runs: the closest distance from the sensor to what is ahead, from the first stop
+  /// (speed < 0.1 m/s after > 0.5 m/s) until 2 s later (braking and settling); nullopt if the
+  /// drone never stopped.
+  std::optional<double> stop_distance_m;
   std::vector<std::string> regions_reached;
   std::uint64_t depth_frames = 0;
   std::uint64_t commands = 0;
@@ -71,8 +74,9 @@ class Simulation {
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
-  /// Advances one tick. Returns false once the run is over (every drone that flew is down,
-  /// or max_time_s is reached).
+  /// Advances one tick. Returns false once the run is over: every drone has flown and is down
+  /// again (landed or crashed), or max_time_s is reached (a drone that never takes off keeps
+  /// the run going until then).
   bool step();
   /// Steps to the end; `progress` is called once per simulated second with the time.
   void run(const std::function<void(double sim_time_s)>& progress = {});

@@ -25,6 +25,8 @@ struct RunOptions {
   int drones = 1;
   int spawn_offset = 0;
   bool realistic_sensor = true;  ///< false: ideal ToF (exact, always valid)
+  int tof_zones_per_side = 8;    ///< 8 (8x8, up to 15 Hz) or 4 (4x4, up to 60 Hz)
+  double tof_rate_hz = 15.0;
   /// Extra simulated time after the flight timer for landing (and the hard stop).
   double landing_margin_s = 20.0;
 };

@@ -87,6 +87,7 @@ class TofEmulator {
   double max_cos_off_axis_ = 1.0;  // smallest cos(angle to the axis) of any sub-ray
   SceneView view_;
   std::array<double, 64> zone_bias_m_{};
+  std::array<double, 64> zone_sigma_scale_{};
   std::array<std::uint8_t, 64> previous_nb_{};
   std::array<ZoneTruth, 64> truth_{};
 };
