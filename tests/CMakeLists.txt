@@ -6,6 +6,13 @@ target_include_directories(tofpilot_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tofpilot_testing PUBLIC tofpilot::onboard)
 tofpilot_warnings(tofpilot_testing)
 
+# Running build/bin/tofpilot from tests (scratch directory, exit code, stdout, stderr).
+add_library(tofpilot_testing_cli STATIC testing/cli_runner.cpp)
+add_library(tofpilot::testing_cli ALIAS tofpilot_testing_cli)
+target_include_directories(tofpilot_testing_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tofpilot_testing_cli PUBLIC GTest::gtest)
+tofpilot_warnings(tofpilot_testing_cli)
+
 # Makes malloc/calloc/realloc calls from statically linked code count in
 # tofpilot::testing::allocation_count().
 function(tofpilot_count_malloc target)

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "testing/cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -17,46 +19,20 @@ namespace fs = std::filesystem;
 const fs::path kTofpilot = fs::path(TOFPILOT_BIN_DIR) / "tofpilot";
 const fs::path kShared{TOFPILOT_SHARED_DIR};
 
-struct CommandResult {
-  int exit_code;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using tofpilot::testing::CommandResult;
+using tofpilot::testing::slurp;
 
 class DecideCliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("tofpilot_decide_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   CommandResult run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt";
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd = kTofpilot.string() + " " + args + " >" + out.string() + " 2>" +
-                            err.string() + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+    return tofpilot::testing::run_command(kTofpilot, args, scratch_.path());
   }
-
   fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
+    return scratch_.write(name, text);
   }
 
-  fs::path dir_;
+  tofpilot::testing::ScratchDir scratch_{"tofpilot_decide"};
+  const fs::path& dir_ = scratch_.path();
 };
 
 std::string frame_text(long ts, int distance) {

@@ -132,6 +132,17 @@ bool write_file(const std::string& path, const std::string& text, std::ostream& 
   return true;
 }
 
+/// Loads a world; on failure prints "error: <file>:<line>: <field>: <problem>".
+bool load_or_report(const std::string& name_or_path, World* out) {
+  try {
+    *out = load_world(name_or_path);
+    return true;
+  } catch (const WorldError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+}
+
 struct RunArgs {
   std::string world;
   double vmax = NAN;
@@ -150,12 +161,7 @@ struct RunArgs {
 
 int run_run(const RunArgs& a) {
   World world;
-  try {
-    world = load_world(a.world);
-  } catch (const WorldError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitUsage;
-  }
+  if (!load_or_report(a.world, &world)) return kExitUsage;
   RunOptions options;
   if (!std::isnan(a.vmax)) options.vmax_mps = a.vmax;
   if (!std::isnan(a.duration)) options.duration_s = a.duration;
@@ -230,12 +236,7 @@ bool parse_speeds(const std::string& text, std::vector<double>* out, std::string
 
 int run_sweep_command(const SweepArgs& a) {
   World world;
-  try {
-    world = load_world(a.world);
-  } catch (const WorldError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitUsage;
-  }
+  if (!load_or_report(a.world, &world)) return kExitUsage;
   SweepOptions options;
   options.vmax_mps.clear();
   std::string bad;

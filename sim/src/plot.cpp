@@ -243,17 +243,6 @@ int bucket_with_hysteresis(double u, int current) {
   return std::clamp(static_cast<int>(std::floor(u)), 0, kColourBuckets - 1);
 }
 
-std::string_view material_label(Material m) {
-  switch (m) {
-    case Material::kWhite: return "white";
-    case Material::kBrown: return "brown";
-    case Material::kBlack: return "black";
-    case Material::kMetal: return "metal";
-    case Material::kGlass: return "glass";
-  }
-  return "brown";
-}
-
 /// CSS class of a material's fill and outline (see kTrajectoryStyle).
 std::string_view material_class(Material m) {
   switch (m) {
@@ -553,8 +542,7 @@ std::vector<KeyItem> key_items(const World& world, const std::vector<PlotTrack>&
   for (std::uint8_t m = 0; m < kMaterialCount; ++m) {
     if (used[m]) {
       const auto material = static_cast<Material>(m);
-      items.push_back(
-          {KeyItem::Symbol::kMaterial, material, std::string(material_label(material))});
+      items.push_back({KeyItem::Symbol::kMaterial, material, std::string(to_string(material))});
     }
   }
   if (high)
@@ -598,7 +586,7 @@ void draw_obstacle(Svg& svg, const Obstacle& o, const Transform& tf) {
   std::string cls = "obst ";
   cls += material_class(o.material);
   if (overhead(o)) cls += " high";
-  const std::string tooltip = o.name + " (" + std::string(material_label(o.material)) + ", z " +
+  const std::string tooltip = o.name + " (" + std::string(to_string(o.material)) + ", z " +
                               fixed(o.z_min_m, 2) + " to " + fixed(o.z_max_m, 2) + " m)";
   if (o.kind == Obstacle::Kind::kCylinder) {
     // Thin legs and poles would vanish at floor-plan scale.

@@ -140,12 +140,6 @@ Scene::Scene(const World& world, double cell_m) : world_(&world), cell_m_(cell_m
     }
 }
 
-bool Scene::cell_of(Vec2 p, int* cx, int* cy) const noexcept {
-  *cx = static_cast<int>(std::floor((p.x - origin_.x) / cell_m_));
-  *cy = static_cast<int>(std::floor((p.y - origin_.y) / cell_m_));
-  return *cx >= 0 && *cy >= 0 && *cx < nx_ && *cy < ny_;
-}
-
 void Scene::test_obstacle(int index, const Vec3& o, const Vec3& d, double max_t,
                           RayHit* best) const noexcept {
   const Obstacle& ob = world_->obstacles[static_cast<std::size_t>(index)];
@@ -276,11 +270,7 @@ RayHit Scene::cast(const Vec3& o, const Vec3& d, double max_range_m, std::span<c
   if (best.kind == TargetKind::kNone) best.range_m = kInf;
 
   if (!cells_.empty()) {
-    ++query_;
-    if (query_ == 0) {  // wrapped: old stamps could alias
-      std::fill(stamp_.begin(), stamp_.end(), 0u);
-      query_ = 1;
-    }
+    next_query();
     const double max_t = std::min(max_range_m, best.range_m);
     // Clip the ray to the grid box, then walk the cells it crosses (Amanatides-Woo).
     const Vec2 gmin = origin_;
@@ -363,54 +353,62 @@ RayHit Scene::cast(const Vec3& o, const Vec3& d, double max_range_m, std::span<c
   return best;
 }
 
+std::uint32_t Scene::next_query() const noexcept {
+  if (++query_ == 0) {  // wrapped: old stamps could alias
+    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    query_ = 1;
+  }
+  return query_;
+}
+
+template <typename Visit>
+void Scene::for_each_near(Vec2 center, double reach_m, Visit&& visit) const {
+  if (cells_.empty()) return;
+  const double x_lo = center.x - reach_m, x_hi = center.x + reach_m;
+  const double y_lo = center.y - reach_m, y_hi = center.y + reach_m;
+  if (x_hi < origin_.x || y_hi < origin_.y || x_lo > origin_.x + nx_ * cell_m_ ||
+      y_lo > origin_.y + ny_ * cell_m_) {
+    return;
+  }
+  auto cell = [&](double v, double o, int n) {
+    return std::clamp(static_cast<int>(std::floor((v - o) / cell_m_)), 0, n - 1);
+  };
+  const int x0 = cell(x_lo, origin_.x, nx_), x1 = cell(x_hi, origin_.x, nx_);
+  const int y0 = cell(y_lo, origin_.y, ny_), y1 = cell(y_hi, origin_.y, ny_);
+  const std::uint32_t query = next_query();
+  for (int cy = y0; cy <= y1; ++cy) {
+    for (int cx = x0; cx <= x1; ++cx) {
+      const CellRange& range = cells_[static_cast<std::size_t>(cy * nx_ + cx)];
+      for (std::uint32_t r = range.begin; r < range.end; ++r) {
+        const std::uint32_t idx = refs_[r];
+        if (stamp_[idx] == query) continue;  // each obstacle once
+        stamp_[idx] = query;
+        visit(idx);
+      }
+    }
+  }
+}
+
 Clearance Scene::clearance(Vec2 center, double radius_m, double z_min_m, double z_max_m,
                            double search_m) const noexcept {
   Clearance out;
   out.distance_m = search_m;
-  if (cells_.empty()) return out;
-  ++query_;
-  if (query_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0u);
-    query_ = 1;
-  }
-  const double reach = radius_m + search_m;
-  const int x0 = std::clamp(static_cast<int>(std::floor((center.x - reach - origin_.x) / cell_m_)),
-                            0, nx_ - 1);
-  const int x1 = std::clamp(static_cast<int>(std::floor((center.x + reach - origin_.x) / cell_m_)),
-                            0, nx_ - 1);
-  const int y0 = std::clamp(static_cast<int>(std::floor((center.y - reach - origin_.y) / cell_m_)),
-                            0, ny_ - 1);
-  const int y1 = std::clamp(static_cast<int>(std::floor((center.y + reach - origin_.y) / cell_m_)),
-                            0, ny_ - 1);
-  if (center.x + reach < origin_.x || center.y + reach < origin_.y ||
-      center.x - reach > origin_.x + nx_ * cell_m_ ||
-      center.y - reach > origin_.y + ny_ * cell_m_) {
-    return out;
-  }
-  for (int cy = y0; cy <= y1; ++cy) {
-    for (int cx = x0; cx <= x1; ++cx) {
-      const CellRange& cell = cells_[static_cast<std::size_t>(cy * nx_ + cx)];
-      for (std::uint32_t r = cell.begin; r < cell.end; ++r) {
-        const std::uint32_t idx = refs_[r];
-        if (stamp_[idx] == query_) continue;
-        stamp_[idx] = query_;
-        const Obstacle& ob = world_->obstacles[idx];
-        if (ob.z_max_m < z_min_m || ob.z_min_m > z_max_m) continue;
-        double gap;
-        if (ob.kind == Obstacle::Kind::kCylinder) {
-          gap = norm(center - ob.center) - ob.radius_m - radius_m;
-        } else if (point_in_polygon(center, ob.polygon)) {
-          gap = -radius_m - distance_to_polygon_boundary(center, ob.polygon);
-        } else {
-          gap = distance_to_polygon_boundary(center, ob.polygon) - radius_m;
-        }
-        if (gap < out.distance_m) {
-          out.distance_m = gap;
-          out.obstacle = static_cast<int>(idx);
-        }
-      }
+  for_each_near(center, radius_m + search_m, [&](std::uint32_t idx) {
+    const Obstacle& ob = world_->obstacles[idx];
+    if (ob.z_max_m < z_min_m || ob.z_min_m > z_max_m) return;
+    double gap;
+    if (ob.kind == Obstacle::Kind::kCylinder) {
+      gap = norm(center - ob.center) - ob.radius_m - radius_m;
+    } else if (point_in_polygon(center, ob.polygon)) {
+      gap = -radius_m - distance_to_polygon_boundary(center, ob.polygon);
+    } else {
+      gap = distance_to_polygon_boundary(center, ob.polygon) - radius_m;
     }
-  }
+    if (gap < out.distance_m) {
+      out.distance_m = gap;
+      out.obstacle = static_cast<int>(idx);
+    }
+  });
   return out;
 }
 
@@ -462,36 +460,12 @@ void intersect_body(const Body& b, const Vec3& o, const Vec3& d, double max_t,
 }
 
 void Scene::gather(Vec2 center, double range_m, std::vector<std::uint32_t>* out) const {
-  if (cells_.empty()) return;
-  ++query_;
-  if (query_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0u);
-    query_ = 1;
-  }
-  const double x_lo = center.x - range_m, x_hi = center.x + range_m;
-  const double y_lo = center.y - range_m, y_hi = center.y + range_m;
-  if (x_hi < origin_.x || y_hi < origin_.y || x_lo > origin_.x + nx_ * cell_m_ ||
-      y_lo > origin_.y + ny_ * cell_m_) {
-    return;
-  }
-  const int x0 = std::clamp(static_cast<int>(std::floor((x_lo - origin_.x) / cell_m_)), 0, nx_ - 1);
-  const int x1 = std::clamp(static_cast<int>(std::floor((x_hi - origin_.x) / cell_m_)), 0, nx_ - 1);
-  const int y0 = std::clamp(static_cast<int>(std::floor((y_lo - origin_.y) / cell_m_)), 0, ny_ - 1);
-  const int y1 = std::clamp(static_cast<int>(std::floor((y_hi - origin_.y) / cell_m_)), 0, ny_ - 1);
-  for (int cy = y0; cy <= y1; ++cy) {
-    for (int cx = x0; cx <= x1; ++cx) {
-      const CellRange& cell = cells_[static_cast<std::size_t>(cy * nx_ + cx)];
-      for (std::uint32_t r = cell.begin; r < cell.end; ++r) {
-        const std::uint32_t idx = refs_[r];
-        if (stamp_[idx] == query_) continue;
-        stamp_[idx] = query_;
-        const Aabb& b = boxes_[idx];
-        const double dx = std::max({b.min.x - center.x, 0.0, center.x - b.max.x});
-        const double dy = std::max({b.min.y - center.y, 0.0, center.y - b.max.y});
-        if (dx * dx + dy * dy <= range_m * range_m) out->push_back(idx);
-      }
-    }
-  }
+  for_each_near(center, range_m, [&](std::uint32_t idx) {
+    const Aabb& b = boxes_[idx];
+    const double dx = std::max({b.min.x - center.x, 0.0, center.x - b.max.x});
+    const double dy = std::max({b.min.y - center.y, 0.0, center.y - b.max.y});
+    if (dx * dx + dy * dy <= range_m * range_m) out->push_back(idx);
+  });
 }
 
 namespace {

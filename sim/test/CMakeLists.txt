@@ -9,5 +9,5 @@ tofpilot_add_gtest(SRC drone_model_test.cpp LINKLIBS tofpilot::sim)
 tofpilot_add_gtest(SRC scene_test.cpp LINKLIBS tofpilot::sim)
 tofpilot_add_gtest(SRC tof_emulator_test.cpp LINKLIBS tofpilot::sim)
 tofpilot_add_gtest(SRC engine_test.cpp LINKLIBS tofpilot::sim)
-tofpilot_add_gtest(SRC sim_cli_test.cpp LINKLIBS nlohmann_json::nlohmann_json LABELS cli)
+tofpilot_add_gtest(SRC sim_cli_test.cpp LINKLIBS tofpilot::testing_cli nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(sim_sim_cli_test tofpilot)  # target = <component>_<file stem>

@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
+#include "testing/cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -27,18 +29,8 @@ const std::string kTofpilot = std::string(TOFPILOT_BIN_DIR) + "/tofpilot";
 const std::vector<std::string> kBundledWorlds = {"hall",    "maze",    "office",  "person",
                                                  "pipe-55", "pipe-65", "pipe-75", "wall"};
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using tofpilot::testing::CommandResult;
+using tofpilot::testing::slurp;
 
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;
@@ -55,40 +47,15 @@ bool contains(const std::string& haystack, const std::string& needle) {
 
 class SimCliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("tofpilot_sim_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  /// Runs `tofpilot <args>`: stdout through popen, stderr into a file.
   CommandResult run(const std::string& args) {
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd = kTofpilot + " " + args + " 2>" + err.string() + " </dev/null";
-    CommandResult r;
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    if (pipe == nullptr) {
-      ADD_FAILURE() << "popen failed: " << cmd;
-      return r;
-    }
-    char buf[4096];
-    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) r.out.append(buf, n);
-    const int status = ::pclose(pipe);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(err);
-    return r;
+    return tofpilot::testing::run_command(kTofpilot, args, scratch_.path());
   }
-
   fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
+    return scratch_.write(name, text);
   }
 
-  fs::path dir_;
+  tofpilot::testing::ScratchDir scratch_{"tofpilot_sim_cli"};
+  const fs::path& dir_ = scratch_.path();
 };
 
 // --- sim run -----------------------------------------------------------------------------------

@@ -16,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_worlds.hpp"
+
 #include "tofpilot/idl/messages.hpp"
 #include "tofpilot/sim/geometry.hpp"
 #include "tofpilot/sim/scene.hpp"
@@ -24,43 +26,13 @@
 namespace tofpilot::sim {
 namespace {
 
+using testing::make_box;
+using testing::make_cylinder;
+using testing::make_rotated_box;
+
 constexpr double kZoneDeg = 45.0 / 8.0;
 constexpr double kMountForwardM = 0.03;  // TofConfig's default
 constexpr int kZones = 64;
-
-Obstacle make_box(double x0, double y0, double x1, double y1, double z_min, double z_max,
-                  Material material = Material::kWhite) {
-  Obstacle o;
-  o.polygon = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
-  o.z_min_m = z_min;
-  o.z_max_m = z_max;
-  o.material = material;
-  return o;
-}
-
-Obstacle make_rotated_box(Vec2 center, double half_x, double half_y, double yaw, double z_min,
-                          double z_max, Material material) {
-  Obstacle o;
-  for (const Vec2 c : {Vec2{-half_x, -half_y}, Vec2{half_x, -half_y}, Vec2{half_x, half_y},
-                       Vec2{-half_x, half_y}}) {
-    o.polygon.push_back(center + rotate(c, yaw));
-  }
-  o.z_min_m = z_min;
-  o.z_max_m = z_max;
-  o.material = material;
-  return o;
-}
-
-Obstacle make_cylinder(Vec2 center, double radius, double z_min, double z_max, Material material) {
-  Obstacle o;
-  o.kind = Obstacle::Kind::kCylinder;
-  o.center = center;
-  o.radius_m = radius;
-  o.z_min_m = z_min;
-  o.z_max_m = z_max;
-  o.material = material;
-  return o;
-}
 
 // No floor or ceiling within range: only what a test adds is seen.
 World empty_world() {

@@ -88,7 +88,12 @@ class Scene {
     std::uint32_t begin = 0;
     std::uint32_t end = 0;
   };
-  bool cell_of(Vec2 p, int* cx, int* cy) const noexcept;
+  // A fresh stamp for "each obstacle once" queries.
+  std::uint32_t next_query() const noexcept;
+  // Calls visit(obstacle index) once for every obstacle referenced by the cells within reach_m
+  // (per axis) of center.
+  template <typename Visit>
+  void for_each_near(Vec2 center, double reach_m, Visit&& visit) const;
   void test_obstacle(int index, const Vec3& o, const Vec3& d, double max_t,
                      RayHit* best) const noexcept;
 
