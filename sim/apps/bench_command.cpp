@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `tofpilot sim bench`: the engine's real-time factor with 1, 10 and 100 drones flown by the
-// paper policy in one thread, and the cost per drone-second (flat = the spatial index works).
+// paper policy in one thread, and the cost per airborne drone-second (flat = the spatial index
+// works).
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -26,14 +27,14 @@ int run_bench(double sim_seconds, const std::string& world_name) {
   constexpr int kRepeats[] = {10, 3, 1};
   double factor[3] = {};
   double us_per_drone_s[3] = {};
+  if (world.spawns.size() < 100) {
+    std::cerr << "error: --world: '" << world.name << "' has " << world.spawns.size()
+              << " spawns; the bench needs 100\n";
+    return 2;
+  }
   for (int k = 0; k < 3; ++k) {
     const int n = kCounts[k];
-    if (static_cast<std::size_t>(n) > world.spawns.size()) {
-      std::cerr << "error: world '" << world.name << "' has " << world.spawns.size()
-                << " spawns; the bench needs 100\n";
-      return 2;
-    }
-    double wall = 0.0, simulated = 0.0;
+    double wall = 0.0, simulated = 0.0, airborne_s = 0.0;
     int airborne = 0, crashed = 0;
     for (int rep = 0; rep < kRepeats[k]; ++rep) {
       RunOptions options;
@@ -42,7 +43,10 @@ int run_bench(double sim_seconds, const std::string& world_name) {
       options.landing_margin_s = 0.0;
       options.spawn_offset = rep * n;
       options.seed = 7 + static_cast<std::uint64_t>(rep);
-      const SimConfig config = make_sim_config(world, options);
+      SimConfig config = make_sim_config(world, options);
+      // The paper policy sees another Crazyflie only at short range, so a dense swarm soon
+      // collides; the bench keeps every drone flying (and sensing the others) instead.
+      config.drone_collisions = false;
       PaperControllerConfig cc;
       cc.params.max_vx_mps = static_cast<float>(world.run.vmax_mps);
       cc.params.default_height_m = static_cast<float>(world.run.cruise_height_m);
@@ -56,17 +60,20 @@ int run_bench(double sim_seconds, const std::string& world_name) {
       for (const auto& s : sim.summaries()) {
         airborne += s.airborne_at_end ? 1 : 0;
         crashed += s.crashed ? 1 : 0;
+        airborne_s += s.flight_time_s;
       }
     }
     factor[k] = simulated / wall;
-    us_per_drone_s[k] = wall * 1e6 / (simulated * n);
+    // Per second a drone actually flew: a crashed drone costs next to nothing, so dividing by
+    // all drones would flatter a large swarm with many crashes.
+    us_per_drone_s[k] = wall * 1e6 / airborne_s;
     std::printf(
         "n=%-3d %3d x %6.1f s simulated in %7.3f s: %8.1fx real time, %7.1f us per "
-        "drone-second (%d of %d airborne at the end, %d crashed)\n",
+        "airborne drone-second (%d of %d airborne at the end, %d crashed)\n",
         n, kRepeats[k], simulated / kRepeats[k], wall, factor[k], us_per_drone_s[k], airborne,
         n * kRepeats[k], crashed);
   }
-  std::printf("cost per drone-second vs n=1 (same run): n10=%.2fx n100=%.2fx\n",
+  std::printf("cost per airborne drone-second vs n=1 (same run): n10=%.2fx n100=%.2fx\n",
               us_per_drone_s[1] / us_per_drone_s[0], us_per_drone_s[2] / us_per_drone_s[0]);
   std::printf("sim realtime factor: n1=%.0f n10=%.0f n100=%.1f\n", factor[0], factor[1], factor[2]);
   return 0;

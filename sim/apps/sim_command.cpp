@@ -132,6 +132,21 @@ bool write_file(const std::string& path, const std::string& text, std::ostream& 
   return true;
 }
 
+/// Configuration errors name the engine's field ("tof.rate_hz: ..."); say which option set it.
+std::string option_error(const std::string& message) {
+  static const std::pair<const char*, const char*> kOptions[] = {
+      {"drones:", "--drones"},
+      {"tof.rate_hz:", "--tof-hz"},
+      {"tof.zones_per_side:", "--zones"},
+      {"tof.latency_s:", "--tof-hz"},
+      {"max_time_s:", "--duration"},
+  };
+  for (const auto& [field, option] : kOptions) {
+    if (message.rfind(field, 0) == 0) return std::string(option) + ": " + message;
+  }
+  return message;
+}
+
 /// Loads a world; on failure prints "error: <file>:<line>: <field>: <problem>".
 bool load_or_report(const std::string& name_or_path, World* out) {
   try {
@@ -179,7 +194,7 @@ int run_run(const RunArgs& a) {
       bar.update(t, total, fixed(t, 0) + " / " + fixed(total, 0) + " s simulated");
     });
   } catch (const std::invalid_argument& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << option_error(e.what()) << "\n";
     return kExitUsage;
   }
   const double vmax = options.vmax_mps.value_or(world.run.vmax_mps);
@@ -220,18 +235,23 @@ struct SweepArgs {
 };
 
 bool parse_speeds(const std::string& text, std::vector<double>* out, std::string* bad) {
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
+  // Every comma separates two speeds: "1,2," and ",1" have an empty item.
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || end == item.c_str() || *end != '\0' || !(v > 0.0) || v > 10.0) {
+    // The same range as `sim run --vmax`.
+    if (item.empty() || end == item.c_str() || *end != '\0' || !(v >= 0.05) || v > 5.0) {
       *bad = item;
       return false;
     }
     out->push_back(v);
+    if (comma == std::string::npos) return true;
+    start = comma + 1;
   }
-  return !out->empty();
 }
 
 int run_sweep_command(const SweepArgs& a) {
@@ -242,7 +262,8 @@ int run_sweep_command(const SweepArgs& a) {
   std::string bad;
   if (!parse_speeds(a.vmax_list, &options.vmax_mps, &bad)) {
     std::cerr << "error: --vmax: '" << bad
-              << "' is not a speed in m/s (expected a comma-separated list such as 0.5,1,1.5,2)\n";
+              << "' is not a speed in m/s between 0.05 and 5 (expected a comma-separated list "
+                 "such as 0.5,1,1.5,2)\n";
     return kExitUsage;
   }
   options.flights = a.flights;
@@ -251,11 +272,14 @@ int run_sweep_command(const SweepArgs& a) {
   if (!std::isnan(a.duration)) options.duration_s = a.duration;
   const bool json = a.json || a.format == "json";
   std::vector<SweepRow> rows;
-  {
+  try {
     ProgressBar bar(!json);
     rows = run_sweep(world, options, [&](int done, int total) {
       bar.update(done, total, std::to_string(done) + " / " + std::to_string(total) + " flights");
     });
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << option_error(e.what()) << "\n";
+    return kExitUsage;
   }
   if (json) {
     nlohmann::json out = nlohmann::json::array();
@@ -266,27 +290,31 @@ int run_sweep_command(const SweepArgs& a) {
                      {"vmax_mps", r.vmax_mps},
                      {"flights", r.flights},
                      {"crash_free", r.crash_free},
+                     {"crashes", r.crashes},
                      {"crash_free_rate", r.crash_free_rate},
                      {"mean_flight_time_s", r.mean_flight_time_s},
                      {"mean_distance_m", r.mean_distance_m},
                      {"mean_time_until_crash_s", r.mean_time_until_crash_s},
                      {"mean_distance_until_crash_m", r.mean_distance_until_crash_m},
+                     // No crash: the until-crash figures are the totals, a lower bound.
+                     {"until_crash_lower_bound", r.crashes == 0},
                      {"mean_flight_time_ok_s", r.mean_flight_time_ok_s},
                      {"mean_distance_ok_m", r.mean_distance_ok_m},
                      {"crash_causes", causes}});
     }
     std::cout << out.dump(2) << "\n";
   } else if (a.format == "csv") {
-    std::cout << "world,vmax_mps,flights,crash_free,crash_free_rate,mean_flight_time_s,"
+    std::cout << "world,vmax_mps,flights,crash_free,crashes,crash_free_rate,mean_flight_time_s,"
                  "mean_distance_m,mean_time_until_crash_s,mean_distance_until_crash_m,"
-                 "mean_flight_time_ok_s,mean_distance_ok_m\n";
+                 "until_crash_lower_bound,mean_flight_time_ok_s,mean_distance_ok_m\n";
     for (const auto& r : rows) {
       std::cout << world.name << ',' << r.vmax_mps << ',' << r.flights << ',' << r.crash_free << ','
-                << fixed(r.crash_free_rate, 3) << ',' << fixed(r.mean_flight_time_s, 1) << ','
-                << fixed(r.mean_distance_m, 1) << ',' << fixed(r.mean_time_until_crash_s, 1) << ','
+                << r.crashes << ',' << fixed(r.crash_free_rate, 3) << ','
+                << fixed(r.mean_flight_time_s, 1) << ',' << fixed(r.mean_distance_m, 1) << ','
+                << fixed(r.mean_time_until_crash_s, 1) << ','
                 << fixed(r.mean_distance_until_crash_m, 1) << ','
-                << fixed(r.mean_flight_time_ok_s, 1) << ',' << fixed(r.mean_distance_ok_m, 1)
-                << "\n";
+                << (r.crashes == 0 ? "true" : "false") << ',' << fixed(r.mean_flight_time_ok_s, 1)
+                << ',' << fixed(r.mean_distance_ok_m, 1) << "\n";
     }
   } else {
     std::printf("%-8s %7s %10s %10s %10s %12s %12s  %s\n", "vmax", "flights", "crash-free",
@@ -297,10 +325,14 @@ int run_sweep_command(const SweepArgs& a) {
       std::string cause_text;
       for (const auto& [k, n] : causes)
         cause_text += (cause_text.empty() ? "" : ", ") + k + " " + std::to_string(n);
-      std::printf("%-8s %7d %9.0f%% %10.1f %10.1f %12.1f %12.1f  %s\n",
+      // No crash: the until-crash columns are totals, a lower bound (">").
+      const std::string bound = r.crashes == 0 ? ">" : "";
+      std::printf("%-8s %7d %9.0f%% %10.1f %10.1f %12s %12s  %s\n",
                   (fixed(r.vmax_mps, 1) + " m/s").c_str(), r.flights, 100.0 * r.crash_free_rate,
-                  r.mean_flight_time_s, r.mean_distance_m, r.mean_time_until_crash_s,
-                  r.mean_distance_until_crash_m, cause_text.empty() ? "-" : cause_text.c_str());
+                  r.mean_flight_time_s, r.mean_distance_m,
+                  (bound + fixed(r.mean_time_until_crash_s, 1)).c_str(),
+                  (bound + fixed(r.mean_distance_until_crash_m, 1)).c_str(),
+                  cause_text.empty() ? "-" : cause_text.c_str());
     }
   }
   if (!a.plot.empty() && !write_file(a.plot, render_sweep_svg(world.name, rows), std::cerr)) {

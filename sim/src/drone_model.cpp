@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace tofpilot::sim {
 namespace {
@@ -63,13 +65,45 @@ double DroneModel::battery_v() const noexcept {
   return loaded_voltage(charge_) + (loaded ? 0.0 : 0.1);
 }
 
+void DroneModel::validate(const DroneParams& p) {
+  auto positive = [](double v, const char* field) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("drone.") + field + ": must be positive");
+    }
+  };
+  positive(p.body_radius_m, "body_radius_m");
+  positive(p.body_half_height_m, "body_half_height_m");
+  positive(p.velocity_tau_s, "velocity_tau_s");
+  positive(p.max_accel_mps2, "max_accel_mps2");
+  positive(p.tilt_tau_s, "tilt_tau_s");
+  positive(p.yaw_rate_tau_s, "yaw_rate_tau_s");
+  positive(p.height_tau_s, "height_tau_s");
+  positive(p.max_vz_mps, "max_vz_mps");
+  positive(p.takeoff_speed_mps, "takeoff_speed_mps");
+  positive(p.landing_speed_mps, "landing_speed_mps");
+  positive(p.hold_timeout_s, "hold_timeout_s");
+  positive(p.estimate_error_tau_s, "estimate_error_tau_s");
+  positive(p.estimate_error_tau_near_wall_s, "estimate_error_tau_near_wall_s");
+  positive(p.drift_tau_s, "drift_tau_s");
+  positive(p.hover_to_low_voltage_s, "hover_to_low_voltage_s");
+  if (!(p.motors_off_timeout_s > p.hold_timeout_s)) {
+    throw std::invalid_argument("drone.motors_off_timeout_s: must exceed hold_timeout_s");
+  }
+  if (!(p.level_drag_per_s >= 0.0) || !(p.drift_sigma_mps >= 0.0) || !(p.brake_error_gain >= 0.0) ||
+      !(p.velocity_noise_mps >= 0.0)) {
+    throw std::invalid_argument("drone: drag, drift, error gain and noise must not be negative");
+  }
+}
+
 void DroneModel::apply(const idl::Command& command, double now_s) noexcept {
+  if (locked_) return;
   switch (command.mode) {
     case idl::CommandMode::kIdle: break;
     case idl::CommandMode::kTakeOff:
       if (phase_ == DronePhase::kLanded) {
         phase_ = DronePhase::kTakingOff;
         landing_cause_ = LandingCause::kNone;
+        fall_height_m_ = 0.0;
         takeoff_target_z_ = floor_z_m_ + std::max(0.1, static_cast<double>(command.z_m));
         z_sp_ = truth_.position.z;
       }
@@ -99,6 +133,7 @@ void DroneModel::apply(const idl::Command& command, double now_s) noexcept {
       if (airborne() && phase_ != DronePhase::kFalling) {
         phase_ = DronePhase::kFalling;
         landing_cause_ = LandingCause::kEmergencyStop;
+        fall_height_m_ = truth_.position.z - floor_z_m_;
       }
       break;
   }
@@ -110,6 +145,8 @@ void DroneModel::crash() noexcept {
   truth_.vz_mps = 0.0;
   truth_.yaw_rate_rad_s = 0.0;
   truth_.accel_mps2 = {};
+  truth_.pitch_rad = 0.0;
+  truth_.roll_rad = 0.0;
 }
 
 void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
@@ -117,6 +154,13 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
   const bool motors_on = airborne() && phase_ != DronePhase::kFalling;
   charge_ -= (motors_on ? 1.0 + p_.speed_power_per_mps * speed : p_.idle_power) * dt_s /
              p_.hover_to_low_voltage_s;
+  if (phase_ == DronePhase::kCrashed && truth_.position.z > floor_z_m_) {
+    // The wreck drops straight down, so it does not hang in the air for others to hit.
+    truth_.vz_mps -= kGravityMps2 * dt_s;
+    truth_.position.z = std::max(floor_z_m_, truth_.position.z + truth_.vz_mps * dt_s);
+    if (truth_.position.z <= floor_z_m_) truth_.vz_mps = 0.0;
+    return;
+  }
   if (!airborne()) return;
 
   if (phase_ == DronePhase::kFalling) {
@@ -138,6 +182,7 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
 
   Vec2 v_cmd{};  // world frame
   double yaw_rate_cmd = 0.0;
+  bool level_out = false;
   switch (phase_) {
     case DronePhase::kTakingOff:
       z_sp_ = std::min(takeoff_target_z_, z_sp_ + p_.takeoff_speed_mps * dt_s);
@@ -149,20 +194,26 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
     case DronePhase::kFlying: {
       const double silent_s = now_s - last_setpoint_s_;
       if (silent_s > p_.motors_off_timeout_s) {
+        // Firmware: free fall, motors stop, locked until a reboot.
         phase_ = DronePhase::kFalling;
         landing_cause_ = LandingCause::kWatchdog;
+        fall_height_m_ = truth_.position.z - floor_z_m_;
+        locked_ = true;
         return;
       }
       if (silent_s <= p_.hold_timeout_s) {
         v_cmd = rotate({vx_sp_, vy_sp_}, truth_.yaw_rad);
         yaw_rate_cmd = yaw_rate_sp_;
-      }  // else: level and hold (zero velocity and yaw rate, keep the height)
+      } else {
+        level_out = true;  // roll/pitch 0, yaw rate 0, x/y not controlled, height held
+      }
       break;
     }
     case DronePhase::kLanding:
       z_sp_ -= p_.landing_speed_mps * dt_s;
       if (truth_.position.z < floor_z_m_ + p_.landing_cutoff_m) {
         phase_ = DronePhase::kFalling;  // motors off for the last centimetres
+        fall_height_m_ = truth_.position.z - floor_z_m_;
         return;
       }
       break;
@@ -180,6 +231,8 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
   Vec2 accel_cmd = (v_cmd - v_est) * (1.0 / p_.velocity_tau_s);
   const double a_norm = norm(accel_cmd);
   if (a_norm > p_.max_accel_mps2) accel_cmd = accel_cmd * (p_.max_accel_mps2 / a_norm);
+  // Levelled out, the drone coasts: only rotor drag slows it (it does not brake).
+  if (level_out) accel_cmd = truth_.velocity_mps * (-p_.level_drag_per_s);
   // The body has to tilt before it accelerates: first-order attitude response.
   const Vec2 accel =
       truth_.accel_mps2 + (accel_cmd - truth_.accel_mps2) * (1.0 - std::exp(-dt_s / p_.tilt_tau_s));

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <unordered_map>
@@ -15,6 +16,7 @@ constexpr double kNearSearchM = 0.3;     // per-tick clearance search (crashes, 
 constexpr double kFarSearchM = 2.0;      // per-sample clearance search
 constexpr double kStoppedMps = 0.1;      // "stopped" for the braking metric
 constexpr double kBrakeFromMps = 0.5;    // ... after having flown at least this fast
+constexpr double kSafeDropM = 0.15;      // a motor stop above this is a fall, not a landing
 constexpr double kStopWindowS = 2.0;     // stop distance: braking and settling
 constexpr double kDroneHashCellM = 1.0;  // drone-drone collision hash
 
@@ -96,6 +98,11 @@ void SimConfig::validate(const World& world) const {
     fail("track_rate_hz", "must be in (0, tick_hz]");
   if (static_cast<int>(first_drone_id) + drones - 1 > 65535)
     fail("first_drone_id", "ids overflow uint16");
+  if (spawn_offset < 0) fail("spawn_offset", "must not be negative");
+  if (!(spawn_jitter_m >= 0.0) || !(spawn_yaw_jitter_deg >= 0.0)) {
+    fail("spawn_jitter", "must not be negative");
+  }
+  DroneModel::validate(drone);
 }
 
 struct Simulation::Impl {
@@ -117,7 +124,7 @@ struct Simulation::Impl {
     const std::size_t n_spawns = world.spawns.size();
     for (int i = 0; i < config.drones; ++i) {
       const Spawn& s = world.spawns[(static_cast<std::size_t>(i) +
-                                     static_cast<std::size_t>(std::max(0, config.spawn_offset))) %
+                                     static_cast<std::size_t>(config.spawn_offset)) %
                                     n_spawns];
       Vec2 p = s.position;
       double yaw_deg = s.yaw_deg;
@@ -225,7 +232,9 @@ struct Simulation::Impl {
     out->clear();
     const DroneTruth& me = drones[static_cast<std::size_t>(self)]->model.truth();
     const Vec2 p{me.position.x, me.position.y};
-    const Vec2 heading{std::cos(me.yaw_rad), std::sin(me.yaw_rad)};
+    // The sensor looks along the body heading turned by its mounting (a back sensor: 180 deg).
+    const double sensor_yaw = me.yaw_rad + deg_to_rad(config.tof.mount_yaw_deg);
+    const Vec2 heading{std::cos(sensor_yaw), std::sin(sensor_yaw)};
     auto visible = [&](Vec2 rel, double radius) {
       const double dist = norm(rel);
       if (dist > range_m + radius) return false;
@@ -333,7 +342,7 @@ struct Simulation::Impl {
                 norm(Vec2{ta.position.x - tb.position.x, ta.position.y - tb.position.y}) - 2.0 * r;
             if (a.model.airborne()) a.min_clearance_m = std::min(a.min_clearance_m, gap);
             if (b.model.airborne()) b.min_clearance_m = std::min(b.min_clearance_m, gap);
-            if (gap <= 0.0) {
+            if (gap <= 0.0 && config.drone_collisions) {
               if (a.model.airborne()) crash(a, "drone " + std::to_string(b.id), "drone");
               if (b.model.airborne()) crash(b, "drone " + std::to_string(a.id), "drone");
             }
@@ -405,7 +414,9 @@ struct Simulation::Impl {
       if (phase == 0 && d.pending_frame) {
         d.pending_frame = false;
         d.frame.drone_id = d.id;
-        d.frame.sensor = idl::Sensor::kFront;
+        d.frame.sensor = std::abs(std::remainder(config.tof.mount_yaw_deg, 360.0)) > 90.0
+                             ? idl::Sensor::kBack
+                             : idl::Sensor::kFront;
         d.frame.seq = ++d.depth_seq;
         d.frame.drone_stamp_ns = now_ns();
         d.frame.host_stamp_ns = 0;
@@ -423,7 +434,9 @@ struct Simulation::Impl {
     }
 
     commands.clear();
-    if (controller && !uplinks.empty()) controller->exchange(now_ns(), uplinks, &commands);
+    // Every tick, with or without news: a free-running transport can deliver commands that
+    // arrived in between (a ground station's land or stop).
+    if (controller) controller->exchange(now_ns(), uplinks, &commands);
     for (const idl::Command& cmd : commands) {
       const auto it = id_to_index.find(cmd.drone_id);
       if (it == id_to_index.end()) continue;  // not ours: ignored, like a radio would
@@ -478,6 +491,15 @@ struct Simulation::Impl {
       d.last_position = {d.model.truth().position.x, d.model.truth().position.y};
       d.last_estimate = d.model.estimated_position();
       if (before != DronePhase::kLanded && d.model.phase() == DronePhase::kLanded && d.took_off) {
+        const double fall_m = d.model.fall_height_m();
+        if (d.model.landing_cause() == LandingCause::kWatchdog && fall_m > kSafeDropM) {
+          // The motors stopped in the air: the drone fell, it did not land.
+          char cause[96];
+          std::snprintf(cause, sizeof cause,
+                        "fall: the commander watchdog stopped the motors %.2f m up", fall_m);
+          crash(d, cause, "fall");
+          continue;
+        }
         if (d.model.landing_cause() == LandingCause::kWatchdog) d.landing_reason = "watchdog";
         if (d.landing_reason.empty()) d.landing_reason = "land_command";
         d.track.land_position = d.last_position;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <exception>
 #include <mutex>
 #include <thread>
 
@@ -69,20 +70,28 @@ std::vector<SweepRow> run_sweep(const World& world, const SweepOptions& options,
   std::atomic<int> next{0};
   std::atomic<int> done{0};
   std::mutex progress_mutex;
+  std::exception_ptr failure;  // the first flight that threw; the others stop taking jobs
+  std::mutex failure_mutex;
   auto worker = [&] {
     for (int job = next++; job < total; job = next++) {
-      const int speed = job / per_speed, flight = job % per_speed;
-      RunOptions run;
-      run.vmax_mps = options.vmax_mps[static_cast<std::size_t>(speed)];
-      run.duration_s = options.duration_s;
-      run.seed = options.base_seed + static_cast<std::uint64_t>(flight);
-      run.spawn_offset = flight;
-      run.realistic_sensor = options.realistic_sensor;
-      results[static_cast<std::size_t>(job)] = run_paper_flight(world, run).summaries.front();
-      const int finished = ++done;
-      if (progress) {
-        const std::lock_guard lock(progress_mutex);
-        progress(finished, total);
+      try {
+        const int speed = job / per_speed, flight = job % per_speed;
+        RunOptions run;
+        run.vmax_mps = options.vmax_mps[static_cast<std::size_t>(speed)];
+        run.duration_s = options.duration_s;
+        run.seed = options.base_seed + static_cast<std::uint64_t>(flight);
+        run.spawn_offset = flight;
+        run.realistic_sensor = options.realistic_sensor;
+        results[static_cast<std::size_t>(job)] = run_paper_flight(world, run).summaries.front();
+        const int finished = ++done;
+        if (progress) {
+          const std::lock_guard lock(progress_mutex);
+          progress(finished, total);
+        }
+      } catch (...) {
+        const std::lock_guard lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next = total;  // no more jobs
       }
     }
   };
@@ -91,6 +100,7 @@ std::vector<SweepRow> run_sweep(const World& world, const SweepOptions& options,
   for (int i = 1; i < jobs; ++i) threads.emplace_back(worker);
   worker();
   for (auto& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
 
   std::vector<SweepRow> rows;
   for (std::size_t s = 0; s < options.vmax_mps.size(); ++s) {
@@ -118,6 +128,7 @@ std::vector<SweepRow> run_sweep(const World& world, const SweepOptions& options,
       row.mean_flight_time_s = time_all / per_speed;
       row.mean_distance_m = dist_all / per_speed;
     }
+    row.crashes = crashes;
     row.mean_time_until_crash_s = time_all / std::max(1, crashes);
     row.mean_distance_until_crash_m = dist_all / std::max(1, crashes);
     if (row.crash_free > 0) {

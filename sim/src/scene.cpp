@@ -72,11 +72,24 @@ Scene::Scene(const World& world, double cell_m) : world_(&world), cell_m_(cell_m
   }
   if (n == 0) return;
   origin_ = all.min;
-  // Keep the grid to a few million cells whatever the world's extent.
+  // Keep the index to a few million cells and references whatever the world holds: coarser
+  // cells until both fit (large footprints are referenced from every cell they cover).
   constexpr double kMaxCells = 4.0e6;
+  constexpr double kMaxRefs = 16.0e6;
   const double area_cells =
       ((all.max.x - all.min.x) / cell_m_ + 1.0) * ((all.max.y - all.min.y) / cell_m_ + 1.0);
   if (area_cells > kMaxCells) cell_m_ *= std::sqrt(area_cells / kMaxCells);
+  for (;;) {
+    double refs = 0.0;
+    for (const Aabb& b : boxes_) {
+      refs += (std::floor((b.max.x - all.min.x) / cell_m_) -
+               std::floor((b.min.x - all.min.x) / cell_m_) + 1.0) *
+              (std::floor((b.max.y - all.min.y) / cell_m_) -
+               std::floor((b.min.y - all.min.y) / cell_m_) + 1.0);
+    }
+    if (refs <= kMaxRefs) break;
+    cell_m_ *= 2.0;
+  }
   nx_ = std::max(1, static_cast<int>(std::ceil((all.max.x - all.min.x) / cell_m_ + 1e-9)));
   ny_ = std::max(1, static_cast<int>(std::ceil((all.max.y - all.min.y) / cell_m_ + 1e-9)));
   // Two passes (count, fill) so the index is two flat arrays.
@@ -94,7 +107,7 @@ Scene::Scene(const World& world, double cell_m) : world_(&world), cell_m_(cell_m
       for (int x = x0; x <= x1; ++x) ++counts[static_cast<std::size_t>(y * nx_ + x)];
   }
   cells_.resize(counts.size());
-  std::uint32_t offset = 0;
+  std::uint32_t offset = 0;  // < kMaxRefs: fits
   for (std::size_t i = 0; i < counts.size(); ++i) {
     cells_[i] = {offset, offset};
     offset += counts[i];
@@ -536,7 +549,7 @@ void SceneView::build(const Scene& scene, Vec2 origin, double heading_rad, doubl
   for (std::size_t k = 0; k < candidates_.size(); ++k) {
     for (int b = spans[k].first; b <= spans[k].second; ++b) {
       const auto bi = static_cast<std::size_t>(b);
-      bin_items_[bin_begin_[bi] + fill[bi]++] = static_cast<std::uint16_t>(k);
+      bin_items_[bin_begin_[bi] + fill[bi]++] = static_cast<std::uint32_t>(k);
     }
   }
 }

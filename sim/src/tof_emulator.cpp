@@ -33,6 +33,7 @@ constexpr double kMetalNormalCos = 0.978;  // cos 12 deg: polished metal returns
 constexpr double kMetalCloseM = 0.5;       // ... or at short range (vl53l5cx.md section 5)
 constexpr double kGlassNormalCos = 0.906;  // cos 25 deg: the front surface reflects ~4-8 %
 constexpr double kGlassCloseM = 0.3;       // ... and close up (smudges, frame reflections)
+constexpr int kMaxGlassPanes = 4;          // panes one ray is followed through
 constexpr double kSecondaryWindowM = 0.6;  // status 9: a second target just behind
 constexpr int kMaxTargetsPerZone = 64;
 constexpr double kViewHalfAngleRad = 0.785398;  // 45 deg: the 22.5 deg half FoV plus tilt
@@ -164,17 +165,19 @@ void TofEmulator::measure(const Scene& scene, const BodyPose& pose, std::span<co
       const double max_range = config_.max_range_m / ray.cos_axis;
       RayHit hit = view_.cast(origin, dir, max_range);
       // Glass passes the light unless it is met nearly head-on: continue behind it.
-      for (int pass = 0;
-           pass < 3 && hit.kind == TargetKind::kObstacle && hit.material == Material::kGlass &&
-           hit.cos_incidence < kGlassNormalCos && hit.range_m * ray.cos_axis > kGlassCloseM;
-           ++pass) {
+      auto transparent = [&](const RayHit& h) {
+        return h.kind == TargetKind::kObstacle && h.material == Material::kGlass &&
+               h.cos_incidence < kGlassNormalCos && h.range_m * ray.cos_axis > kGlassCloseM;
+      };
+      for (int pass = 0; pass < kMaxGlassPanes && transparent(hit); ++pass) {
         const double t0 = hit.range_m + 1e-4;
         const Vec3 o2{origin.x + dir.x * t0, origin.y + dir.y * t0, origin.z + dir.z * t0};
         RayHit behind = view_.cast(o2, dir, max_range - t0, hit.id);
         if (behind.kind != TargetKind::kNone) behind.range_m += t0;
         hit = behind;
       }
-      if (hit.kind == TargetKind::kNone) continue;
+      // Past the last pane followed, still clear glass: no return, rather than a visible pane.
+      if (hit.kind == TargetKind::kNone || transparent(hit)) continue;
       const double perpendicular = hit.range_m * ray.cos_axis;
       // Polished metal mirrors the light away unless met nearly head-on or close.
       if (hit.material == Material::kMetal && hit.kind == TargetKind::kObstacle &&

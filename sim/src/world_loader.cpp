@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -104,6 +105,9 @@ constexpr double kSpawnHeadroomM = 0.1;
 constexpr double kMinSpawnSpacingM = 0.25;
 // Bounds the pairwise spawn checks; far more drones than any run flies.
 constexpr std::size_t kMaxSpawns = 10000;
+constexpr std::size_t kMaxObstacles = 100000;
+constexpr std::size_t kMaxPeople = 1000;
+constexpr std::uintmax_t kMaxFileBytes = 16u << 20;  // 16 MiB
 constexpr double kMinAreaM2 = 1e-9;
 
 constexpr std::string_view kTopKeys[] = {
@@ -364,6 +368,12 @@ class Parser {
     return v;
   }
 
+  double in_range(const Field& f, double lo, double hi) const {
+    const double v = number(f);
+    if (v < lo || v > hi) fail(f, "must be in [" + num(lo) + ", " + num(hi) + "], got " + num(v));
+    return v;
+  }
+
   double non_negative(const Field& f) const {
     const double v = number(f);
     if (v < 0.0) fail(f, "must not be negative, got " + num(v));
@@ -490,10 +500,12 @@ class Parser {
   std::optional<Field> parse_run(const Field& f, World& w) const {
     const Map m = map_of(f, kRunKeys);
     RunDefaults& r = w.run;
-    if (auto v = m.get("vmax_mps")) r.vmax_mps = positive(*v);
+    // The same limits as `tofpilot sim run --vmax / --cruise-height` (the core clamps its
+    // height to 0.2-1.2 m).
+    if (auto v = m.get("vmax_mps")) r.vmax_mps = in_range(*v, 0.05, 5.0);
     if (auto v = m.get("steering")) r.steering = boolean(*v);
     std::optional<Field> cruise = m.get("cruise_height_m");
-    if (cruise) r.cruise_height_m = positive(*cruise);
+    if (cruise) r.cruise_height_m = in_range(*cruise, 0.2, 1.2);
     if (auto v = m.get("duration_s")) r.duration_s = positive(*v);
     if (auto v = m.get("spawn_jitter_m")) r.spawn_jitter_m = non_negative(*v);
     if (auto v = m.get("spawn_yaw_jitter_deg")) r.spawn_yaw_jitter_deg = non_negative(*v);
@@ -514,6 +526,9 @@ class Parser {
 
   void parse_obstacles(const Field& f, World& w) const {
     const std::vector<Field> items = list_of(f);
+    if (items.size() > kMaxObstacles) {
+      fail(f, "more than " + std::to_string(kMaxObstacles) + " obstacles in the world");
+    }
     std::map<std::string, std::pair<std::string, int>> names;
     for (std::size_t i = 0; i < items.size(); ++i) {
       const Field& item = items[i];
@@ -571,6 +586,9 @@ class Parser {
 
   void parse_people(const Field& f, World& w) const {
     const std::vector<Field> items = list_of(f);
+    if (items.size() > kMaxPeople) {
+      fail(f, "more than " + std::to_string(kMaxPeople) + " people in the world");
+    }
     std::map<std::string, std::pair<std::string, int>> names;
     for (std::size_t i = 0; i < items.size(); ++i) {
       const Field& item = items[i];
@@ -600,12 +618,20 @@ class Parser {
       if (p.loop && p.waypoints.back() == p.waypoints.front()) {
         fail(wps.back(), "repeats waypoints[0]; a loop walks back to it by itself");
       }
-      if (auto v = m.get("start_delay_s")) p.start_delay_s = non_negative(*v);
-      if (auto v = m.get("dwell_s")) p.dwell_s = non_negative(*v);
-      if (auto v = m.get("yield_distance_m")) p.yield_distance_m = non_negative(*v);
+      const std::optional<Field> start_delay = m.get("start_delay_s");
+      const std::optional<Field> dwell = m.get("dwell_s");
+      const std::optional<Field> yield = m.get("yield_distance_m");
+      if (start_delay) p.start_delay_s = non_negative(*start_delay);
+      if (dwell) p.dwell_s = non_negative(*dwell);
+      if (yield) p.yield_distance_m = non_negative(*yield);
+      if (dwell && !p.loop) fail(*dwell, "only a loop pauses between rounds; add loop: true");
       if (auto v = m.get("trigger_distance_m")) {
         p.trigger_distance_m = positive(*v);
         if (p.loop) fail(*loop, "a triggered person walks once; drop loop or trigger_distance_m");
+        // A triggered person starts on the trigger and steps in regardless of drones.
+        if (start_delay)
+          fail(*start_delay, "a triggered person starts on the trigger, not a delay");
+        if (yield) fail(*yield, "a triggered person steps in front of the drone; it never waits");
       }
       w.people.push_back(std::move(p));
     }
@@ -691,6 +717,8 @@ class Parser {
 
   void check_spawns(const World& w) const {
     const double obstacle_below = w.floor_z_m + w.run.cruise_height_m + kSpawnHeadroomM;
+    // The run's spawn jitter moves each spawn up to this far (both axes at once).
+    const double clearance_m = kSpawnClearanceM + w.run.spawn_jitter_m * std::sqrt(2.0);
     for (std::size_t s = 0; s < w.spawns.size(); ++s) {
       const Vec2 p = w.spawns[s].position;
       for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
@@ -705,12 +733,17 @@ class Parser {
           inside = point_in_polygon(p, o.polygon);
           distance = distance_to_polygon_boundary(p, o.polygon);
         }
-        if (!inside && distance >= kSpawnClearanceM) continue;
+        if (!inside && distance >= clearance_m) continue;
         const std::string where = inside ? "is inside" : "is " + mm(distance) + " m from";
+        const std::string jitter = w.run.spawn_jitter_m > 0.0
+                                       ? " (" + num(kSpawnClearanceM) +
+                                             " m plus run.spawn_jitter_m " +
+                                             num(w.run.spawn_jitter_m) + " m on both axes)"
+                                       : "";
         spawn_fail(w, s,
                    where + " obstacle '" + o.name + "' (obstacles[" + std::to_string(k) +
                        "], line " + std::to_string(o.source_line) + "); spawns need " +
-                       num(kSpawnClearanceM) + " m clearance from obstacles below " +
+                       mm(clearance_m) + " m clearance" + jitter + " from obstacles below " +
                        num(obstacle_below) + " m");
       }
     }
@@ -758,6 +791,15 @@ World load_world_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw WorldError(path, 0, "file", "is a directory, not a world file");
+  }
+  // Only regular files: a FIFO or /dev/zero would block or never end.
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    throw WorldError(path, 0, "file", "is not a regular file");
+  }
+  if (const auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxFileBytes) {
+    throw WorldError(path, 0, "file",
+                     "is " + std::to_string(size) + " bytes; world files are at most " +
+                         std::to_string(kMaxFileBytes) + " bytes");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {

@@ -333,11 +333,16 @@ TEST(DroneModel, WatchdogHoldsAfterHalfASecondAndCutsTheMotorsAfterTwo) {
   EXPECT_EQ(f.model().phase(), DronePhase::kFlying);
   EXPECT_NEAR(f.truth().velocity_mps.x, 1.0, 0.01);
   EXPECT_NEAR(f.truth().position.x - x_last, p.hold_timeout_s - 0.02, 0.02);
-  // Then levels and holds: velocity to zero, height kept.
-  f.run(p.motors_off_timeout_s - p.hold_timeout_s - 0.06);
+  // Then levels out (crtp.md section 5: roll/pitch 0, x/y not controlled, height held): it
+  // coasts, slowed only by rotor drag, instead of braking to a stop.
+  const double coast_s = p.motors_off_timeout_s - p.hold_timeout_s - 0.06;
+  f.run(coast_s);
   EXPECT_EQ(f.model().phase(), DronePhase::kFlying);
   EXPECT_TRUE(f.model().airborne());
-  EXPECT_LT(f.speed(), 0.06);  // what remains is the post-braking estimate error
+  const double expected_v = std::exp(-p.level_drag_per_s * coast_s);  // from 1 m/s
+  EXPECT_NEAR(f.speed(), expected_v, 0.1);
+  EXPECT_GT(f.speed(), 0.5);                    // still moving after 1.4 s: no braking
+  EXPECT_NEAR(f.truth().pitch_rad, 0.0, 0.05);  // level (drag, not tilt)
   EXPECT_NEAR(f.height(), kCruiseM, 0.01);
   EXPECT_NEAR(f.truth().yaw_rate_rad_s, 0.0, 1e-9);
   // Past motors_off_timeout_s: motors off, falls to the floor.
@@ -350,6 +355,12 @@ TEST(DroneModel, WatchdogHoldsAfterHalfASecondAndCutsTheMotorsAfterTwo) {
   EXPECT_EQ(f.model().landing_cause(), LandingCause::kWatchdog);
   EXPECT_DOUBLE_EQ(f.truth().position.z, kFloorZ);
   EXPECT_FALSE(f.model().airborne());
+  EXPECT_NEAR(f.model().fall_height_m(), kCruiseM, 0.02);
+  // Locked until a reboot: a take-off is ignored.
+  EXPECT_TRUE(f.model().locked());
+  f.send(command(CommandMode::kTakeOff));
+  f.run(1.0);
+  EXPECT_EQ(f.model().phase(), DronePhase::kLanded);
 }
 
 TEST(DroneModel, SetpointsBeforeTheHoldTimeoutKeepItFlying) {
@@ -364,12 +375,13 @@ TEST(DroneModel, SetpointsBeforeTheHoldTimeoutKeepItFlying) {
   }
   EXPECT_EQ(f.model().phase(), DronePhase::kFlying);
   EXPECT_GT(min_v, 0.99);
-  // One tick later than the hold timeout the drone starts to brake.
+  // Past the hold timeout it levels out and coasts: drag slows it.
   Flight g(p);
   ASSERT_GT(g.take_off(), 0.0);
   g.fly(2.0, 1.0);
-  g.run(0.6);
-  EXPECT_LT(g.truth().velocity_mps.x, 0.9);
+  g.run(1.0);
+  EXPECT_LT(g.truth().velocity_mps.x, 0.95);
+  EXPECT_GT(g.truth().velocity_mps.x, 0.7);
 }
 
 // --- landing and emergency stop --------------------------------------------------------------
@@ -433,17 +445,18 @@ TEST(DroneModel, EmergencyStopFallsImmediately) {
   EXPECT_EQ(g.model().phase(), DronePhase::kLanded);
 }
 
-TEST(DroneModel, CrashStopsTheDroneWhereItIs) {
+TEST(DroneModel, CrashStopsTheDroneAndItsWreckDropsToTheFloor) {
   Flight f;
   ASSERT_GT(f.take_off(), 0.0);
   f.fly(2.0, 1.0);
   f.model().crash();
   const Vec3 at = f.truth().position;
-  f.fly(1.0, 1.0);
+  f.fly(1.0, 1.0);  // commands after a crash change nothing
   EXPECT_EQ(f.model().phase(), DronePhase::kCrashed);
   EXPECT_FALSE(f.model().airborne());
   EXPECT_DOUBLE_EQ(f.truth().position.x, at.x);
-  EXPECT_DOUBLE_EQ(f.truth().position.z, at.z);
+  EXPECT_DOUBLE_EQ(f.truth().position.y, at.y);
+  EXPECT_DOUBLE_EQ(f.truth().position.z, kFloorZ);  // fallen, not hanging in the air
   EXPECT_DOUBLE_EQ(f.speed(), 0.0);
 }
 

@@ -363,7 +363,7 @@ TEST(Engine, StillFlyingAtMaxTimeIsReported) {
   EXPECT_EQ(sim.tick(), 1800u);
 }
 
-TEST(Engine, WatchdogLandsADroneWhoseControllerFallsSilent) {
+TEST(Engine, WatchdogDropsADroneWhoseControllerFallsSilentAndThatIsACrash) {
   const World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}});
   double last_setpoint_s = 0.0;
   ScriptedController controller(
@@ -375,16 +375,35 @@ TEST(Engine, WatchdogLandsADroneWhoseControllerFallsSilent) {
       });
   Simulation sim(world, quiet_config(30.0), &controller);
   sim.run();
+  // Motors off 2 s after the last setpoint, then ~0.35 s of free fall from 0.6 m: a fall is a
+  // crash (it counts against reliability), not a landing.
   const FlightSummary s = sim.summaries().front();
-  EXPECT_FALSE(s.crashed);
-  EXPECT_EQ(s.landing_reason, "watchdog");
+  EXPECT_TRUE(s.crashed);
+  EXPECT_EQ(s.crash_kind, "fall");
+  EXPECT_NE(s.crash_cause.find("watchdog"), std::string::npos) << s.crash_cause;
+  EXPECT_EQ(s.landing_reason, "");
   EXPECT_EQ(sim.drone(0).landing_cause(), LandingCause::kWatchdog);
-  EXPECT_EQ(sim.drone(0).phase(), DronePhase::kLanded);
+  EXPECT_EQ(sim.drone(0).phase(), DronePhase::kCrashed);
   EXPECT_NEAR(last_setpoint_s, 4.0, 0.02);
-  // Motors off 2 s after the last setpoint, then ~0.35 s of free fall from 0.6 m.
   EXPECT_NEAR(sim.time_s(), last_setpoint_s + 2.0 + 0.35, 0.05);
   EXPECT_TRUE(sim.finished());
-  ASSERT_TRUE(sim.tracks()[0].land_position.has_value());
+  EXPECT_FALSE(sim.tracks()[0].land_position.has_value());
+  ASSERT_TRUE(sim.tracks()[0].crash_position.has_value());
+}
+
+TEST(Engine, WatchdogOnTheGroundIsALandingNotAFall) {
+  // A controller that takes off, flies, lands itself, then stays silent: the watchdog has
+  // nothing to cut in the air, so the flight ends as a landing.
+  const World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}});
+  ScriptedController controller(take_off_and_fly(
+      0.5f, 2.0, [](double, const DroneUplink& up, std::vector<idl::Command>* out) {
+        out->push_back(command(up.drone_id, CommandMode::kLand));
+      }));
+  Simulation sim(world, quiet_config(30.0), &controller);
+  sim.run();
+  const FlightSummary s = sim.summaries().front();
+  EXPECT_FALSE(s.crashed) << s.crash_cause;
+  EXPECT_EQ(s.landing_reason, "land_command");
 }
 
 TEST(Engine, LandingReasonsAreNamed) {
@@ -439,6 +458,20 @@ TEST(Engine, DronesFlownHeadOnCrashIntoEachOther) {
   EXPECT_NEAR(s[0].crash_position.x, 1.5 - kBodyRadiusM, 0.01);
   EXPECT_NEAR(s[1].crash_position.x, 1.5 + kBodyRadiusM, 0.01);
   EXPECT_TRUE(sim.finished());
+}
+
+TEST(Engine, WithoutDroneCollisionsTheyFlyThroughEachOther) {
+  const World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}, Spawn{{3.0, 0.0}, 180.0, 0}});
+  SimConfig config = quiet_config(8.0);
+  config.drones = 2;
+  config.drone_collisions = false;  // the bench's setting
+  ScriptedController controller(take_off_and_fly(1.0f));
+  Simulation sim(world, config, &controller);
+  sim.run();
+  for (const FlightSummary& s : sim.summaries()) {
+    EXPECT_FALSE(s.crashed) << s.crash_cause;
+    EXPECT_LT(s.min_clearance_m, 0.0);  // they did overlap
+  }
 }
 
 TEST(Engine, DronesAtDifferentHeightsPassEachOther) {
@@ -1098,6 +1131,82 @@ TEST(PaperController, FliesTheWallWorldThroughTheEngine) {
   EXPECT_LT(*s.stop_distance_m, 0.7);
   EXPECT_EQ(controller.stats(1)->frames + 2, s.commands);  // + the take-off and the land
   EXPECT_NEAR(s.max_speed_mps, 1.0, 0.1);
+}
+
+TEST(Engine, ControllerIsCalledEveryTickEvenWithoutNews) {
+  // A free-running transport must be able to hand over commands that arrived between frames.
+  const World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}});
+  ScriptedController controller;
+  Simulation sim(world, quiet_config(1.0), &controller);
+  sim.run();
+  EXPECT_EQ(static_cast<std::uint64_t>(controller.calls), sim.tick());
+}
+
+TEST(Engine, BackSensorLooksBackAndSaysSo) {
+  // A person stands 1.5 m behind the drone; only a sensor mounted at 180 deg sees them.
+  World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}});
+  Person p;
+  p.name = "behind";
+  p.waypoints = {{-1.5, 0.0}, {-1.5, 0.1}};
+  p.start_delay_s = 1e6;  // stands still
+  world.people.push_back(p);
+  for (const double mount_deg : {0.0, 180.0}) {
+    SimConfig config = quiet_config(4.0);
+    config.tof.mount_yaw_deg = mount_deg;
+    config.tof.realistic = false;
+    ScriptedController controller(take_off_and_fly(0.0f));
+    Simulation sim(world, config, &controller);
+    sim.run();
+    int frames = 0, person_zones = 0;
+    for (const Received& r : controller.log) {
+      if (!r.depth) continue;
+      EXPECT_EQ(r.depth->sensor, mount_deg > 90.0 ? idl::Sensor::kBack : idl::Sensor::kFront);
+      if (r.now_ns < 3'000'000'000u) continue;  // climbing
+      ++frames;
+      // The middle rows look level: the floor is far beyond range there, the person's front
+      // is ~1.25 m from the sensor.
+      for (int z = 3 * 8; z < 5 * 8; ++z) {
+        const auto zi = static_cast<std::size_t>(z);
+        if (r.depth->nb_target[zi] == 1 && r.depth->distance_mm[zi] > 1100 &&
+            r.depth->distance_mm[zi] < 1400) {
+          ++person_zones;
+        }
+      }
+    }
+    ASSERT_GT(frames, 5);
+    if (mount_deg > 90.0) {
+      EXPECT_GT(person_zones, frames) << "the back sensor should see the person";
+    } else {
+      EXPECT_EQ(person_zones, 0) << "the front sensor cannot see behind";
+    }
+  }
+}
+
+TEST(RunSweep, AFlightThatThrowsStopsTheSweepAndTheErrorReachesTheCaller) {
+  const World world = wall_world(3.5);
+  for (const int jobs : {1, 3}) {
+    SweepOptions options;
+    options.vmax_mps = {1.0, 2.0};
+    options.flights = 3;
+    options.jobs = jobs;
+    options.duration_s = -100.0;  // max_time_s < 0: every flight's configuration is refused
+    EXPECT_THROW((void)run_sweep(world, options), std::invalid_argument) << "jobs " << jobs;
+  }
+}
+
+TEST(SimConfig, NegativeSpawnOffsetAndImpossibleDroneParametersAreRefused) {
+  const World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}});
+  SimConfig config;
+  config.spawn_offset = -1;
+  EXPECT_THROW(config.validate(world), std::invalid_argument);
+  config = SimConfig{};
+  config.drone.velocity_tau_s = 0.0;
+  try {
+    config.validate(world);
+    ADD_FAILURE() << "accepted a zero velocity time constant";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("velocity_tau_s"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -1081,5 +1081,20 @@ TEST(SceneGatherProperty, MatchesBruteForce) {
   }
 }
 
+TEST(Scene, IndexStaysBoundedWhenManyLargeFootprintsOverlap) {
+  // 300 boxes of 1 km each would need 1.2e9 references at 0.5 m cells: the grid coarsens.
+  World w;
+  for (int i = 0; i < 300; ++i) {
+    w.obstacles.push_back(make_box(-500.0 + i * 0.01, -500.0, 500.0, 500.0, 0.0, 1.0));
+  }
+  const Scene scene(w);
+  EXPECT_LE(scene.reference_count(), 16'000'000u);
+  EXPECT_LE(scene.cell_count(), 4'000'000u);
+  // Still answers: a ray from outside toward the boxes hits the first face.
+  const RayHit hit = scene.cast({-510.0, 0.0, 0.5}, {1.0, 0.0, 0.0}, 20.0, {});
+  EXPECT_EQ(hit.kind, TargetKind::kObstacle);
+  EXPECT_NEAR(hit.range_m, 10.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace tofpilot::sim

@@ -212,13 +212,13 @@ TEST_F(SimCliTest, SweepCsv) {
   const auto out = lines(r.out);
   ASSERT_EQ(out.size(), 3u) << r.out;
   EXPECT_EQ(out[0],
-            "world,vmax_mps,flights,crash_free,crash_free_rate,mean_flight_time_s,"
+            "world,vmax_mps,flights,crash_free,crashes,crash_free_rate,mean_flight_time_s,"
             "mean_distance_m,mean_time_until_crash_s,mean_distance_until_crash_m,"
-            "mean_flight_time_ok_s,mean_distance_ok_m");
+            "until_crash_lower_bound,mean_flight_time_ok_s,mean_distance_ok_m");
   EXPECT_EQ(out[1].rfind("wall,1,2,", 0), 0u) << out[1];
   EXPECT_EQ(out[2].rfind("wall,2,2,", 0), 0u) << out[2];
   for (std::size_t i = 1; i < out.size(); ++i) {
-    EXPECT_EQ(std::count(out[i].begin(), out[i].end(), ','), 10) << out[i];
+    EXPECT_EQ(std::count(out[i].begin(), out[i].end(), ','), 12) << out[i];
   }
 }
 
@@ -239,6 +239,9 @@ TEST_F(SimCliTest, SweepJson) {
     EXPECT_GE(crash_free, 0);
     EXPECT_LE(crash_free, 2);
     EXPECT_DOUBLE_EQ(row["crash_free_rate"].get<double>(), crash_free / 2.0);
+    EXPECT_EQ(row["crashes"].get<int>(), 2 - crash_free);
+    // With no crash the until-crash figures are totals: flagged as a lower bound.
+    EXPECT_EQ(row["until_crash_lower_bound"].get<bool>(), crash_free == 2);
     for (const char* key :
          {"mean_flight_time_s", "mean_distance_m", "mean_time_until_crash_s",
           "mean_distance_until_crash_m", "mean_flight_time_ok_s", "mean_distance_ok_m"}) {
@@ -276,6 +279,18 @@ TEST_F(SimCliTest, SweepRejectsABadSpeedList) {
   EXPECT_TRUE(contains(r.err, "--vmax")) << r.err;
   EXPECT_EQ(run("sim sweep --world wall --vmax 1,,2 --flights 1").exit_code, 2);
   EXPECT_EQ(run("sim sweep --world wall --vmax -1 --flights 1").exit_code, 2);
+  EXPECT_EQ(run("sim sweep --world wall --vmax 1,2, --flights 1").exit_code, 2);  // trailing comma
+  EXPECT_EQ(run("sim sweep --world wall --vmax 6 --flights 1").exit_code, 2);     // beyond 5 m/s
+}
+
+TEST_F(SimCliTest, ConfigurationErrorsNameTheOption) {
+  const CommandResult rate = run("sim run --world wall --tof-hz 7");
+  EXPECT_EQ(rate.exit_code, 2);
+  EXPECT_TRUE(contains(rate.err, "--tof-hz")) << rate.err;
+  EXPECT_TRUE(contains(rate.err, "300 Hz")) << rate.err;
+  const CommandResult drones = run("sim run --world wall --drones 3");
+  EXPECT_EQ(drones.exit_code, 2);
+  EXPECT_TRUE(contains(drones.err, "--drones")) << drones.err;
 }
 
 TEST_F(SimCliTest, SweepWritesTheBarChart) {

@@ -387,6 +387,74 @@ TEST(WorldRefusal, NegativeDwellAndYield) {
                       "must not be negative"));
 }
 
+TEST(WorldRefusal, SettingsThatWouldHaveNoEffect) {
+  const auto person_with = [](std::string_view a, std::string_view b) {
+    return yaml({
+        "format: tofpilot-world/1",
+        "name: t",
+        "people:",
+        "  - waypoints: [[-1, 1], [5, 1]]",
+        a,
+        b,
+        "spawns:",
+        "  - position: [0, 0]",
+    });
+  };
+  EXPECT_TRUE(refused(person_with("    dwell_s: 30", "    speed_mps: 1"), 5, "people[0].dwell_s",
+                      "add loop: true"));
+  EXPECT_TRUE(refused(person_with("    trigger_distance_m: 1.5", "    start_delay_s: 2"), 6,
+                      "people[0].start_delay_s", "starts on the trigger"));
+  EXPECT_TRUE(refused(person_with("    trigger_distance_m: 1.5", "    yield_distance_m: 1"), 6,
+                      "people[0].yield_distance_m", "never waits"));
+}
+
+TEST(WorldRefusal, RunSpeedAndHeightOutsideTheCommandLineLimits) {
+  const auto run_with = [](std::string_view key_value) {
+    return yaml({
+        "format: tofpilot-world/1",
+        "name: t",
+        "run:",
+        key_value,
+        "spawns:",
+        "  - position: [0, 0]",
+    });
+  };
+  EXPECT_TRUE(refused(run_with("  vmax_mps: 7"), 4, "run.vmax_mps", "must be in [0.05, 5]"));
+  EXPECT_TRUE(
+      refused(run_with("  cruise_height_m: 3"), 4, "run.cruise_height_m", "must be in [0.2, 1.2]"));
+}
+
+TEST(WorldRefusal, SpawnClearanceIncludesTheSpawnJitter) {
+  // 0.2 m from a box is enough without jitter but not with 0.1 m of it on both axes.
+  const auto world_with = [](std::string_view jitter) {
+    return yaml({
+        "format: tofpilot-world/1",
+        "name: t",
+        "run:",
+        jitter,
+        "obstacles:",
+        "  - box: {center: [1.2, 0], size: [1, 1]}",
+        "    z: [0, 1]",
+        "    material: brown",
+        "spawns:",
+        "  - position: [0.5, 0]",
+    });
+  };
+  EXPECT_EQ(parse_ok(world_with("  spawn_jitter_m: 0")).spawns.size(), 1u);
+  EXPECT_TRUE(refused(world_with("  spawn_jitter_m: 0.1"), 10, "spawns[0].position",
+                      "plus run.spawn_jitter_m"));
+}
+
+TEST(WorldRefusal, NotARegularFile) {
+  try {
+    (void)load_world_file("/dev/null");
+    ADD_FAILURE() << "accepted /dev/null";
+  } catch (const WorldError& e) {
+    EXPECT_EQ(e.field(), "file");
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+}
+
 TEST(WorldRefusal, HugeCoordinate) {
   EXPECT_TRUE(refused(yaml({
                           "format: tofpilot-world/1",
@@ -1431,7 +1499,7 @@ TEST(BundledWorlds, Person) {
   EXPECT_EQ(p.waypoints[0], (Vec2{6.0, 0.9}));
   EXPECT_EQ(p.waypoints[1], (Vec2{6.0, 0.0}));
   ASSERT_TRUE(p.trigger_distance_m.has_value());
-  EXPECT_DOUBLE_EQ(*p.trigger_distance_m, 1.7);
+  EXPECT_DOUBLE_EQ(*p.trigger_distance_m, 1.8);
   EXPECT_FALSE(p.loop);
   ASSERT_EQ(w.spawns.size(), 1u);
   EXPECT_EQ(w.spawns[0].position, (Vec2{0, 0}));

@@ -7,7 +7,7 @@ description: >-
   Braking in front of a dynamic obstacle (Müller et al., T-RO 2023, Results): the drone flies
   along +x over a 12 m open floor with steering off, as in the static braking test; a person
   waits 0.9 m to the side of the flight line at x = 6 m (outside the field of view) and, when
-  the drone comes within 1.7 m of the spot in its path, jumps in at 2 m/s (0.45 s): the
+  the drone comes within 1.8 m of the spot in its path, jumps in at 2 m/s (0.45 s): the
   person appears in front of the drone at about 1.5 m.
 floor_z_m: 0.0
 floor_material: brown
@@ -23,7 +23,7 @@ people:
     speed_mps: 2.0
     material: brown
     waypoints: [[6.0, 0.9], [6.0, 0.0]]
-    trigger_distance_m: 1.7
+    trigger_distance_m: 1.8
 spawns:
   - position: [0.0, 0.0]
     yaw_deg: 0

@@ -28,7 +28,8 @@ struct DroneParams {
   double takeoff_speed_mps = 0.33;    ///< firmware app: 1 cm per 30 ms
   double landing_speed_mps = 0.25;    ///< firmware app: 1 cm per 40 ms
   double landing_cutoff_m = 0.08;     ///< motors off below this height
-  double hold_timeout_s = 0.5;        ///< commander watchdog: level and hold
+  double hold_timeout_s = 0.5;        ///< commander watchdog: level out (coast), hold height
+  double level_drag_per_s = 0.35;     ///< level and coasting: rotor drag slows it (tau ~3 s)
   double motors_off_timeout_s = 2.0;  ///< commander watchdog: motors off
   // State estimate (Flow deck + EKF): after hard braking the velocity estimate lags the truth,
   // so the drone drifts on while it believes it has stopped (paper: ~0.13 m/s after braking
@@ -90,7 +91,7 @@ class DroneModel {
   void apply(const idl::Command& command, double now_s) noexcept;
   /// Advances by dt_s. `near_wall` slows the estimate-error decay (wall effect).
   void step(double dt_s, double now_s, bool near_wall) noexcept;
-  /// Stops the drone where it is (after a collision).
+  /// After a collision: the drone stops and its wreck drops to the floor.
   void crash() noexcept;
 
   [[nodiscard]] const DroneTruth& truth() const noexcept { return truth_; }
@@ -99,6 +100,11 @@ class DroneModel {
     return phase_ != DronePhase::kLanded && phase_ != DronePhase::kCrashed;
   }
   [[nodiscard]] LandingCause landing_cause() const noexcept { return landing_cause_; }
+  /// Height above the floor at which the motors last stopped in the air (a fall), else 0.
+  [[nodiscard]] double fall_height_m() const noexcept { return fall_height_m_; }
+  /// After the watchdog cut the motors the firmware stays locked until a reboot: every
+  /// command is ignored.
+  [[nodiscard]] bool locked() const noexcept { return locked_; }
   [[nodiscard]] double battery_v() const noexcept;
   [[nodiscard]] double state_of_charge() const noexcept { return charge_; }
   /// Set the remaining charge (0..1): tests and scenarios that start with a used battery.
@@ -110,6 +116,8 @@ class DroneModel {
   [[nodiscard]] Vec2 estimate_error() const noexcept { return estimate_error_; }
   /// Fills the drone's own report (estimate, not truth); seq and stamp are the caller's.
   void fill_state(idl::DroneState* out) noexcept;
+  /// Throws std::invalid_argument naming the field for an impossible parameter set.
+  static void validate(const DroneParams& params);
   /// The hover setpoint being tracked, in world terms (for tests).
   [[nodiscard]] double setpoint_z_m() const noexcept { return z_sp_; }
 
@@ -128,6 +136,8 @@ class DroneModel {
   Vec2 drift_mps_{};
   Vec2 est_position_{};
   double charge_ = 1.0;  // 1 full .. 0 at the low-voltage point under hover load
+  double fall_height_m_ = 0.0;
+  bool locked_ = false;
 };
 
 }  // namespace tofpilot::sim

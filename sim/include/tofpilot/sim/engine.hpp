@@ -35,6 +35,9 @@ struct SimConfig {
   TofConfig tof{};
   /// Drone i has id first_drone_id + i on the topics.
   std::uint16_t first_drone_id = 1;
+  /// false: drones still see each other but pass through each other (load tests that need
+  /// every drone airborne for the whole run).
+  bool drone_collisions = true;
 
   /// Throws std::invalid_argument naming the field.
   void validate(const World& world) const;

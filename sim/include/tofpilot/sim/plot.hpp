@@ -47,14 +47,17 @@ struct SweepRow {
   double vmax_mps = 0.0;
   int flights = 0;
   int crash_free = 0;
-  double crash_free_rate = 0.0;              ///< crash_free / flights
-  double mean_flight_time_s = 0.0;           ///< over all flights
-  double mean_distance_m = 0.0;              ///< over all flights
-  double mean_time_until_crash_s = 0.0;      ///< total flight time / max(1, crashes)
-  double mean_distance_until_crash_m = 0.0;  ///< total distance / max(1, crashes)
-  double mean_flight_time_ok_s = 0.0;        ///< successful flights only (0 if none)
-  double mean_distance_ok_m = 0.0;           ///< successful flights only (0 if none)
-  std::vector<std::string> crash_causes;     ///< one entry per crashed flight
+  int crashes = 0;                  ///< flights - crash_free
+  double crash_free_rate = 0.0;     ///< crash_free / flights
+  double mean_flight_time_s = 0.0;  ///< over all flights
+  double mean_distance_m = 0.0;     ///< over all flights
+  /// Total flight time / max(1, crashes): with no crash, a lower bound (the total).
+  double mean_time_until_crash_s = 0.0;
+  /// Total distance / max(1, crashes): with no crash, a lower bound (the total).
+  double mean_distance_until_crash_m = 0.0;
+  double mean_flight_time_ok_s = 0.0;     ///< successful flights only (0 if none)
+  double mean_distance_ok_m = 0.0;        ///< successful flights only (0 if none)
+  std::vector<std::string> crash_causes;  ///< one entry per crashed flight
 };
 
 /// Bar charts like the paper's reliability figure: crash-free rate, time and distance until a

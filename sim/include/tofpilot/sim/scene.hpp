@@ -143,7 +143,7 @@ class SceneView {
   double bin_width_ = 1.0;
   std::vector<std::uint32_t> gathered_;
   std::vector<Candidate> candidates_;
-  std::vector<std::uint16_t> bin_items_;  // candidate ids, bin after bin
+  std::vector<std::uint32_t> bin_items_;  // candidate ids, bin after bin
   std::array<std::uint32_t, kBins + 1> bin_begin_{};
 };
 

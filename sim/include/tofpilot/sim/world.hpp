@@ -74,7 +74,7 @@ struct Spawn {
   int source_line = 0;
 };
 
-/// A named area, for spawn sampling and for summaries ("reached region exit").
+/// A named area, for summaries ("reached region exit").
 struct Region {
   std::string name;
   std::vector<Vec2> polygon;  ///< counter-clockwise, without the closing vertex
