@@ -12,7 +12,8 @@ add_library(tofpilot_sim STATIC
   src/plot.cpp)
 add_library(tofpilot::sim ALIAS tofpilot_sim)
 target_include_directories(tofpilot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tofpilot_sim PUBLIC tofpilot::onboard tofpilot::idl PRIVATE yaml-cpp)
+target_link_libraries(tofpilot_sim PUBLIC tofpilot::onboard tofpilot::onboard_service tofpilot::idl
+                     PRIVATE yaml-cpp)
 target_compile_definitions(tofpilot_sim PRIVATE
   TOFPILOT_SIM_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")
 tofpilot_warnings(tofpilot_sim)

@@ -9,3 +9,4 @@ tofpilot_add_gtest(SRC core_no_alloc_test.cpp LINKLIBS tofpilot::onboard_cli tof
 tofpilot_count_malloc(onboard_core_no_alloc_test)
 tofpilot_add_gtest(SRC decide_cli_test.cpp LINKLIBS tofpilot::testing_cli LABELS cli)
 add_dependencies(onboard_decide_cli_test tofpilot)
+tofpilot_add_gtest(SRC avoid_service_test.cpp LINKLIBS tofpilot::onboard_service)

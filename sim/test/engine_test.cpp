@@ -962,10 +962,28 @@ idl::DepthFrame obstacle_left_frame(std::uint16_t id, std::int16_t distance_mm) 
   return f;
 }
 
-/// Feeds one exchange and returns the commands.
+/// Feeds one exchange and returns the commands. The messages carry the drone's clock, as the
+/// engine stamps them (the controller keeps time by the stamps).
 std::vector<idl::Command> feed(PaperController& c, double t_s, std::vector<DroneUplink> ups) {
+  const auto now_ns = static_cast<std::uint64_t>(std::llround(t_s * 1e9));
+  std::vector<idl::DroneState> states;
+  std::vector<idl::DepthFrame> frames;
+  states.reserve(ups.size());
+  frames.reserve(ups.size());
+  for (DroneUplink& up : ups) {
+    if (up.state) {
+      states.push_back(*up.state);
+      states.back().stamp_ns = now_ns;
+      up.state = &states.back();
+    }
+    if (up.depth) {
+      frames.push_back(*up.depth);
+      frames.back().drone_stamp_ns = now_ns;
+      up.depth = &frames.back();
+    }
+  }
   std::vector<idl::Command> out;
-  c.exchange(static_cast<std::uint64_t>(std::llround(t_s * 1e9)), ups, &out);
+  c.exchange(now_ns, ups, &out);
   return out;
 }
 

@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "avoid_service.hpp"
+
+#include <cmath>
+
+namespace tofpilot::onboard::service {
+
+DepthFrame to_core_frame(const idl::DepthFrame& frame) noexcept {
+  DepthFrame out;
+  out.resolution = frame.resolution == 4 ? Resolution::k4x4 : Resolution::k8x8;
+  out.distance_mm = frame.distance_mm;
+  out.nb_target = frame.nb_target;
+  out.status = frame.status;
+  return out;
+}
+
+namespace {
+
+AvoidanceParams with_timer(AvoidanceParams p, double flight_time_s) {
+  p.flight_time_limit_ms =
+      static_cast<std::uint32_t>(std::llround(std::max(0.0, flight_time_s) * 1000.0));
+  return p;
+}
+
+}  // namespace
+
+AvoidService::AvoidService(const AvoidServiceConfig& config)
+    : config_(config),
+      frame_timeout_ns_(static_cast<std::uint64_t>(
+          std::llround(config.frame_timeout_periods *
+                       static_cast<double>(config.params.frame_period_s) * 1e9))) {
+  config_.params = with_timer(config_.params, config_.flight_time_s);
+}
+
+AvoidService::Drone& AvoidService::drone(std::uint16_t id) {
+  auto it = drones_.find(id);
+  if (it == drones_.end()) it = drones_.emplace(id, std::make_unique<Drone>(config_.params)).first;
+  return *it->second;
+}
+
+const AvoidService::DroneStats* AvoidService::stats(std::uint16_t drone_id) const noexcept {
+  const auto it = drones_.find(drone_id);
+  return it == drones_.end() ? nullptr : &it->second->stats;
+}
+
+idl::Command AvoidService::command(Drone& d, std::uint16_t id, idl::CommandMode mode,
+                                   std::uint64_t now_ns) {
+  idl::Command c{};
+  c.drone_id = id;
+  c.mode = mode;
+  c.source_id = config_.source_id;
+  c.seq = ++d.seq;
+  c.stamp_ns = now_ns;  // the drone's clock: lockstep transports match on it
+  return c;
+}
+
+void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
+  Drone& d = drone(state.drone_id);
+  const bool was_flying = d.flying;
+  d.flying = state.flight_mode == idl::FlightMode::kFlying;
+  d.battery_v = state.battery_v;
+  if (config_.auto_takeoff && !d.takeoff_sent && state.flight_mode == idl::FlightMode::kLanded) {
+    idl::Command c = command(d, state.drone_id, idl::CommandMode::kTakeOff, state.stamp_ns);
+    c.z_m = config_.params.default_height_m;
+    out->commands.push_back(c);
+    d.takeoff_sent = true;
+  }
+  if (d.flying && !was_flying) {
+    // The frame clock starts when the drone is up (ranging starts after take-off).
+    d.last_frame_ns = state.stamp_ns;
+    d.hold_z_m = state.position_m[2];
+  }
+  if (!d.flying || d.silenced || d.landing_sent) return;
+  if (state.stamp_ns > d.last_frame_ns && state.stamp_ns - d.last_frame_ns > frame_timeout_ns_) {
+    // Frames stopped: stop and hold rather than replay a stale velocity; keep the commander
+    // fed so the drone hovers instead of tripping its watchdog.
+    if (!d.holding) {
+      d.holding = true;
+      ++d.stats.frame_timeouts;
+      out->warnings.push_back("drone " + std::to_string(state.drone_id) + ": no depth frame for " +
+                              std::to_string((state.stamp_ns - d.last_frame_ns) / 1'000'000u) +
+                              " ms: stop and hold");
+    }
+    idl::Command c = command(d, state.drone_id, idl::CommandMode::kVelocity, state.stamp_ns);
+    c.z_m = d.hold_z_m;
+    out->commands.push_back(c);
+  }
+}
+
+void AvoidService::on_depth(const idl::DepthFrame& frame, AvoidOutput* out) {
+  Drone& d = drone(frame.drone_id);
+  d.last_frame_ns = frame.drone_stamp_ns;
+  d.seen_frame = true;
+  // The app runs only on new frames and only while flying (paper_policy.md section 10).
+  if (!d.flying || d.silenced || d.landing_sent) return;
+  if (d.holding) {
+    d.holding = false;
+    out->warnings.push_back("drone " + std::to_string(frame.drone_id) +
+                            ": depth frames are back: flying on");
+  }
+  const auto now_ms = static_cast<std::uint32_t>(frame.drone_stamp_ns / 1'000'000u);
+  const SupervisorAction action =
+      d.supervisor.update(now_ms, d.battery_v, d.flying, /*charging=*/false);
+  if (action == SupervisorAction::kLand) {
+    out->commands.push_back(
+        command(d, frame.drone_id, idl::CommandMode::kLand, frame.drone_stamp_ns));
+    d.landing_sent = true;
+    return;
+  }
+  if (action != SupervisorAction::kFly) return;
+  FrameDecision decision;
+  d.core.step(to_core_frame(frame), &decision);
+  ++d.stats.frames;
+  ++d.stats.branch_frames[static_cast<std::size_t>(decision.command.branch)];
+  if (decision.command.dead_end) ++d.stats.dead_end_frames;
+
+  idl::Command c = command(d, frame.drone_id, idl::CommandMode::kVelocity, frame.drone_stamp_ns);
+  c.vx_mps = decision.setpoint.vx_mps;
+  c.vy_mps = decision.setpoint.vy_mps;
+  c.yaw_rate_dps = config_.steering ? decision.setpoint.yaw_rate_dps : 0.0f;
+  c.z_m = decision.setpoint.z_m;
+  d.hold_z_m = c.z_m;
+  out->commands.push_back(c);
+
+  idl::AvoidanceDecision m{};
+  m.drone_id = frame.drone_id;
+  m.branch = static_cast<idl::DecisionBranch>(decision.command.branch);
+  m.group_count = decision.features.group_count;
+  m.has_target = decision.features.has_target;
+  m.dead_end = decision.command.dead_end;
+  if (decision.features.has_target) {
+    const ZoneGroup& t = decision.features.target;
+    m.target_pixels = t.pixel_count;
+    m.target_top_row = t.top_row;
+    m.target_bottom_row = t.bottom_row;
+    m.target_left_col = t.left_col;
+    m.target_right_col = t.right_col;
+    m.target_min_distance_mm = t.min_distance_mm;
+    m.target_mean_row = t.mean_row;
+    m.target_mean_col = t.mean_col;
+  }
+  m.frame_seq = frame.seq;
+  m.stamp_ns = frame.drone_stamp_ns;
+  m.cmd_vx = decision.command.vx;
+  m.cmd_vz = decision.command.vz;
+  m.cmd_turn_raw = decision.command.turn_raw;
+  m.cmd_turn_out = decision.command.turn_out;
+  m.sp_vx_mps = c.vx_mps;
+  m.sp_vy_mps = c.vy_mps;
+  m.sp_z_m = c.z_m;
+  m.sp_yaw_rate_dps = c.yaw_rate_dps;
+  out->decisions.push_back(m);
+}
+
+void AvoidService::on_command(const idl::Command& command) {
+  if (command.source_id == config_.source_id) return;  // our own, echoed by the topic
+  Drone& d = drone(command.drone_id);
+  switch (command.mode) {
+    case idl::CommandMode::kTakeOff:
+      // A new flight: the core starts as right after take-off.
+      d.core.reset();
+      d.supervisor.reset();
+      d.silenced = false;
+      d.landing_sent = false;
+      d.holding = false;
+      d.takeoff_sent = true;
+      break;
+    case idl::CommandMode::kLand:
+    case idl::CommandMode::kEmergencyStop: d.silenced = true; break;
+    case idl::CommandMode::kIdle:
+    case idl::CommandMode::kVelocity:
+      break;  // someone else flying it: reported by the participant, not obeyed here
+  }
+}
+
+}  // namespace tofpilot::onboard::service

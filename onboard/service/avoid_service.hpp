@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: Apache-2.0
+// The avoidance core as a service over the IDL messages, for any number of drones: what
+// `tofpilot avoid` runs behind DDS and what the simulator's in-process controller runs. Host
+// only (it keeps per-drone state in a map); the per-frame work is the allocation-free core.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tofpilot/idl/messages.hpp"
+#include "tofpilot/onboard/avoidance_core.hpp"
+#include "tofpilot/onboard/depth_frame.hpp"
+#include "tofpilot/onboard/supervisor.hpp"
+
+namespace tofpilot::onboard::service {
+
+struct AvoidServiceConfig {
+  AvoidanceParams params{};  ///< max_vx_mps = vmax, default_height_m = cruise height
+  bool steering = true;      ///< false: yaw rate sent as 0 (braking experiments)
+  /// Flight timer from the first processed frame (the app's ToFly); 0 = none.
+  double flight_time_s = 0.0;
+  /// Send a take-off when a drone is seen landed for the first time (the paper's app does;
+  /// over DDS the ground station usually commands take-off instead).
+  bool auto_takeoff = false;
+  /// No depth frame for this many frame periods while flying: stop-and-hold and a warning.
+  double frame_timeout_periods = 3.0;
+  std::uint16_t source_id = 1;  ///< Command.source_id of what this service sends
+};
+
+/// The core's input from the IDL frame (same zone order).
+[[nodiscard]] DepthFrame to_core_frame(const idl::DepthFrame& frame) noexcept;
+
+/// What one call produced: send the commands and decisions, log the warnings.
+struct AvoidOutput {
+  std::vector<idl::Command> commands;
+  std::vector<idl::AvoidanceDecision> decisions;
+  std::vector<std::string> warnings;
+  void clear() {
+    commands.clear();
+    decisions.clear();
+    warnings.clear();
+  }
+};
+
+/// One AvoidanceCore + Supervisor per drone id, kept from the first message of that drone.
+/// Time is the drone's clock (DroneState.stamp_ns, DepthFrame.drone_stamp_ns), so the service
+/// runs as fast as the simulator feeds it and stays deterministic.
+class AvoidService {
+ public:
+  explicit AvoidService(const AvoidServiceConfig& config);
+
+  void on_state(const idl::DroneState& state, AvoidOutput* out);
+  void on_depth(const idl::DepthFrame& frame, AvoidOutput* out);
+  /// Commands from others (the ground station, source 0): take-off starts a fresh flight;
+  /// land and emergency stop silence this service for that drone until the next take-off
+  /// (velocity setpoints would override a landing). Own commands are ignored.
+  void on_command(const idl::Command& command);
+
+  /// Per-drone counters, for summaries and tests.
+  struct DroneStats {
+    std::uint64_t frames = 0;  ///< frames the core decided on
+    std::uint64_t branch_frames[kBranchCount]{};
+    std::uint64_t dead_end_frames = 0;
+    std::uint64_t frame_timeouts = 0;  ///< stop-and-hold episodes
+  };
+  [[nodiscard]] const DroneStats* stats(std::uint16_t drone_id) const noexcept;
+  [[nodiscard]] const AvoidServiceConfig& config() const noexcept { return config_; }
+
+ private:
+  struct Drone {
+    explicit Drone(const AvoidanceParams& p) : core(p), supervisor(p) {}
+    AvoidanceCore core;
+    Supervisor supervisor;
+    bool takeoff_sent = false;
+    bool flying = false;
+    bool silenced = false;  // the ground landed or stopped it
+    bool landing_sent = false;
+    bool holding = false;  // frames missing: stop-and-hold sent
+    float battery_v = 4.2f;
+    float hold_z_m = 0.0f;  // the last commanded height
+    std::uint64_t last_frame_ns = 0;
+    bool seen_frame = false;
+    std::uint32_t seq = 0;
+    std::uint32_t decision_seq = 0;
+    DroneStats stats;
+  };
+  Drone& drone(std::uint16_t id);
+  idl::Command command(Drone& d, std::uint16_t id, idl::CommandMode mode, std::uint64_t now_ns);
+
+  AvoidServiceConfig config_;
+  std::uint64_t frame_timeout_ns_;
+  std::map<std::uint16_t, std::unique_ptr<Drone>> drones_;  // ordered: deterministic output
+};
+
+}  // namespace tofpilot::onboard::service

@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: Apache-2.0
+// The multi-drone avoidance service: decisions as the core makes them, per-drone state,
+// frame timeouts, the ground's take-off / land / stop, the supervisor's landing.
+#include "avoid_service.hpp"
+
+#include <cstdint>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tofpilot/onboard/avoidance_core.hpp"
+
+namespace tofpilot::onboard::service {
+namespace {
+
+using idl::CommandMode;
+using idl::FlightMode;
+
+constexpr std::uint64_t kFramePeriodNs = 66'666'667;
+constexpr std::uint64_t kStatePeriodNs = 10'000'000;
+
+idl::DroneState state(std::uint16_t id, FlightMode mode, std::uint64_t stamp_ns,
+                      float battery_v = 4.0f) {
+  idl::DroneState s{};
+  s.drone_id = id;
+  s.flight_mode = mode;
+  s.stamp_ns = stamp_ns;
+  s.battery_v = battery_v;
+  s.position_m = {0.0f, 0.0f, 0.6f};
+  return s;
+}
+
+/// A wall `distance_mm` ahead over the middle of the view, columns [col0, col1).
+idl::DepthFrame frame(std::uint16_t id, std::uint64_t stamp_ns, std::int16_t distance_mm,
+                      int col0 = 2, int col1 = 6, std::uint32_t seq = 0) {
+  idl::DepthFrame f{};
+  f.drone_id = id;
+  f.resolution = 8;
+  f.seq = seq;
+  f.drone_stamp_ns = stamp_ns;
+  f.status.fill(255);
+  for (int row = 2; row < 6; ++row) {
+    for (int col = col0; col < col1; ++col) {
+      const auto i = static_cast<std::size_t>(row * 8 + col);
+      f.distance_mm[i] = distance_mm;
+      f.nb_target[i] = 1;
+      f.status[i] = 5;
+    }
+  }
+  return f;
+}
+
+idl::Command ground(std::uint16_t id, CommandMode mode) {
+  idl::Command c{};
+  c.drone_id = id;
+  c.mode = mode;
+  c.source_id = 0;
+  return c;
+}
+
+TEST(AvoidService, DecidesExactlyAsTheCoreAndPublishesTheDecision) {
+  AvoidService service({});
+  AvoidanceCore core;  // the reference, fed the same frames
+  AvoidOutput out;
+  service.on_state(state(7, FlightMode::kFlying, 0), &out);
+  ASSERT_TRUE(out.commands.empty());  // no auto take-off by default
+  for (int k = 1; k <= 40; ++k) {
+    const std::uint64_t t = static_cast<std::uint64_t>(k) * kFramePeriodNs;
+    const idl::DepthFrame f = frame(7, t, static_cast<std::int16_t>(1800 - 30 * k), k % 3, 6,
+                                    static_cast<std::uint32_t>(k));
+    out.clear();
+    service.on_depth(f, &out);
+    FrameDecision want;
+    core.step(to_core_frame(f), &want);
+    ASSERT_EQ(out.commands.size(), 1u);
+    ASSERT_EQ(out.decisions.size(), 1u);
+    const idl::Command& c = out.commands[0];
+    EXPECT_EQ(c.mode, CommandMode::kVelocity);
+    EXPECT_EQ(c.drone_id, 7);
+    EXPECT_EQ(c.source_id, 1);
+    EXPECT_EQ(c.stamp_ns, t);  // the drone's clock: lockstep transports match on it
+    EXPECT_EQ(c.vx_mps, want.setpoint.vx_mps);
+    EXPECT_EQ(c.yaw_rate_dps, want.setpoint.yaw_rate_dps);
+    EXPECT_EQ(c.z_m, want.setpoint.z_m);
+    const idl::AvoidanceDecision& d = out.decisions[0];
+    EXPECT_EQ(d.frame_seq, static_cast<std::uint32_t>(k));
+    EXPECT_EQ(static_cast<int>(d.branch), static_cast<int>(want.command.branch));
+    EXPECT_EQ(d.has_target, want.features.has_target);
+    EXPECT_EQ(d.cmd_turn_out, want.command.turn_out);
+    EXPECT_EQ(d.sp_vx_mps, c.vx_mps);
+    if (want.features.has_target) {
+      EXPECT_EQ(d.target_min_distance_mm, want.features.target.min_distance_mm);
+    }
+  }
+  EXPECT_EQ(service.stats(7)->frames, 40u);
+}
+
+TEST(AvoidService, DronesKeepTheirOwnState) {
+  // Interleaving two drones gives each the outputs it would get alone.
+  AvoidService both({}), alone_a({}), alone_b({});
+  AvoidOutput o_both, o_a, o_b;
+  for (AvoidService* s : {&both, &alone_a}) s->on_state(state(1, FlightMode::kFlying, 0), &o_a);
+  for (AvoidService* s : {&both, &alone_b}) s->on_state(state(2, FlightMode::kFlying, 0), &o_b);
+  for (int k = 1; k <= 30; ++k) {
+    const std::uint64_t t = static_cast<std::uint64_t>(k) * kFramePeriodNs;
+    const idl::DepthFrame fa = frame(1, t, 900, 0, 3);  // left: turns right, hard
+    const idl::DepthFrame fb = frame(2, t, static_cast<std::int16_t>(1500 - 20 * k), 4, 8);
+    o_both.clear();
+    o_a.clear();
+    o_b.clear();
+    both.on_depth(fa, &o_both);
+    both.on_depth(fb, &o_both);
+    alone_a.on_depth(fa, &o_a);
+    alone_b.on_depth(fb, &o_b);
+    ASSERT_EQ(o_both.commands.size(), 2u);
+    EXPECT_EQ(o_both.commands[0].yaw_rate_dps, o_a.commands[0].yaw_rate_dps) << "frame " << k;
+    EXPECT_EQ(o_both.commands[0].vx_mps, o_a.commands[0].vx_mps) << "frame " << k;
+    EXPECT_EQ(o_both.commands[1].yaw_rate_dps, o_b.commands[0].yaw_rate_dps) << "frame " << k;
+    EXPECT_EQ(o_both.commands[1].vx_mps, o_b.commands[0].vx_mps) << "frame " << k;
+  }
+}
+
+TEST(AvoidService, MissingFramesStopAndHoldOnceWarnedThenFlyOnWhenTheyReturn) {
+  AvoidServiceConfig config;
+  AvoidService service(config);
+  AvoidOutput out;
+  service.on_state(state(3, FlightMode::kFlying, 0), &out);
+  service.on_depth(frame(3, kFramePeriodNs, 1900), &out);
+  ASSERT_EQ(out.commands.size(), 1u);
+  // States keep coming, frames do not: within 3 periods nothing happens.
+  const std::uint64_t last_frame = kFramePeriodNs;
+  const std::uint64_t timeout = 3 * kFramePeriodNs;
+  int holds = 0, warnings = 0;
+  for (std::uint64_t t = last_frame + kStatePeriodNs;
+       t < last_frame + timeout + 30 * kStatePeriodNs; t += kStatePeriodNs) {
+    out.clear();
+    service.on_state(state(3, FlightMode::kFlying, t), &out);
+    warnings += static_cast<int>(out.warnings.size());
+    if (t - last_frame <= timeout) {
+      EXPECT_TRUE(out.commands.empty()) << "t " << t;
+      continue;
+    }
+    ASSERT_EQ(out.commands.size(), 1u) << "hold at every state while frames are missing";
+    const idl::Command& c = out.commands[0];
+    EXPECT_EQ(c.mode, CommandMode::kVelocity);
+    EXPECT_EQ(c.vx_mps, 0.0f);  // stop: never a stale velocity
+    EXPECT_EQ(c.yaw_rate_dps, 0.0f);
+    EXPECT_FLOAT_EQ(c.z_m, 0.6f);  // the last commanded height
+    ++holds;
+  }
+  EXPECT_GT(holds, 20);
+  EXPECT_EQ(warnings, 1);
+  EXPECT_EQ(service.stats(3)->frame_timeouts, 1u);
+  // Frames are back: flying on, and it says so.
+  out.clear();
+  service.on_depth(frame(3, 20 * kFramePeriodNs, 1900), &out);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_GT(out.commands[0].vx_mps, 0.0f);
+  ASSERT_EQ(out.warnings.size(), 1u);
+  EXPECT_NE(out.warnings[0].find("back"), std::string::npos);
+}
+
+TEST(AvoidService, GroundLandAndStopSilenceItUntilTheNextTakeOff) {
+  for (const CommandMode stop : {CommandMode::kLand, CommandMode::kEmergencyStop}) {
+    AvoidService service({});
+    AvoidOutput out;
+    service.on_state(state(4, FlightMode::kFlying, 0), &out);
+    service.on_depth(frame(4, kFramePeriodNs, 1900), &out);
+    ASSERT_EQ(out.commands.size(), 1u);
+    service.on_command(ground(4, stop));
+    out.clear();
+    service.on_depth(frame(4, 2 * kFramePeriodNs, 1900), &out);
+    service.on_state(state(4, FlightMode::kFlying, 20 * kFramePeriodNs), &out);  // no hold either
+    EXPECT_TRUE(out.commands.empty()) << "a velocity setpoint would override the ground's stop";
+    // A ground take-off starts a fresh flight.
+    service.on_command(ground(4, CommandMode::kTakeOff));
+    out.clear();
+    service.on_depth(frame(4, 21 * kFramePeriodNs, 1900), &out);
+    EXPECT_EQ(out.commands.size(), 1u);
+  }
+}
+
+TEST(AvoidService, OwnCommandsAreIgnored) {
+  AvoidService service({});
+  AvoidOutput out;
+  service.on_state(state(5, FlightMode::kFlying, 0), &out);
+  idl::Command own = ground(5, CommandMode::kLand);
+  own.source_id = 1;  // ours, echoed back by the command topic
+  service.on_command(own);
+  service.on_depth(frame(5, kFramePeriodNs, 1900), &out);
+  EXPECT_EQ(out.commands.size(), 1u);
+}
+
+TEST(AvoidService, TakeOffResetsTheCore) {
+  // After a ground climb the height setpoint has moved; a new take-off starts from cruise.
+  AvoidService service({});
+  AvoidOutput out;
+  service.on_state(state(6, FlightMode::kFlying, 0), &out);
+  idl::DepthFrame floor_close = frame(6, 0, 300, 0, 8);
+  for (auto& s : floor_close.status) s = 255;
+  for (int col = 0; col < 8; ++col) {  // a floor group in rows 6-7, 0.3 m: climb
+    for (int row = 6; row < 8; ++row) {
+      const auto i = static_cast<std::size_t>(row * 8 + col);
+      floor_close.distance_mm[i] = 300;
+      floor_close.nb_target[i] = 1;
+      floor_close.status[i] = 5;
+    }
+  }
+  for (int k = 1; k <= 10; ++k) {
+    floor_close.drone_stamp_ns = static_cast<std::uint64_t>(k) * kFramePeriodNs;
+    out.clear();
+    service.on_depth(floor_close, &out);
+  }
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_GT(out.commands[0].z_m, AvoidanceParams{}.default_height_m + 0.05f);
+  service.on_command(ground(6, CommandMode::kTakeOff));
+  out.clear();
+  service.on_depth(frame(6, 20 * kFramePeriodNs, 1900), &out);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_FLOAT_EQ(out.commands[0].z_m, AvoidanceParams{}.default_height_m);
+}
+
+TEST(AvoidService, LowBatteryLandsOnceAndAutoTakeOffOnlyWhenAsked) {
+  AvoidServiceConfig config;
+  config.auto_takeoff = true;
+  AvoidService service(config);
+  AvoidOutput out;
+  service.on_state(state(8, FlightMode::kLanded, 0), &out);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].mode, CommandMode::kTakeOff);
+  out.clear();
+  service.on_state(state(8, FlightMode::kLanded, kStatePeriodNs), &out);
+  EXPECT_TRUE(out.commands.empty()) << "one take-off";
+  int lands = 0;
+  for (int k = 1; k <= 15 * 8; ++k) {  // 8 s at 3.1 V
+    const std::uint64_t t = static_cast<std::uint64_t>(k) * kFramePeriodNs;
+    out.clear();
+    service.on_state(state(8, FlightMode::kFlying, t, 3.1f), &out);
+    service.on_depth(frame(8, t, 1900), &out);
+    for (const auto& c : out.commands) lands += c.mode == CommandMode::kLand ? 1 : 0;
+  }
+  EXPECT_EQ(lands, 1);
+}
+
+}  // namespace
+}  // namespace tofpilot::onboard::service
