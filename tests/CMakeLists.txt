@@ -50,3 +50,18 @@ set_tests_properties(onboard_m4_synthetic_equivalence PROPERTIES
   TIMEOUT 600
   RUN_SERIAL TRUE
   ENVIRONMENT "TOFPILOT_M4_BENCH_HOST=$<TARGET_FILE:tofpilot_m4_bench_host>")
+
+# `tofpilot avoid` over DDS against a peer playing the drones and the ground (netns, every
+# vendor pair).
+add_executable(avoid_participant_test avoid_participant_test.cpp)
+target_link_libraries(avoid_participant_test PRIVATE tofpilot::avoid_cli GTest::gtest
+                      GTest::gtest_main)
+target_include_directories(avoid_participant_test PRIVATE ${CMAKE_SOURCE_DIR}/idl/dds/test)
+tofpilot_warnings(avoid_participant_test)
+add_test(NAME tests_avoid_participant_test
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:avoid_participant_test>)
+set_tests_properties(tests_avoid_participant_test PROPERTIES LABELS "dds;netns" TIMEOUT 300)
+if(TOFPILOT_SANITIZER)
+  set_tests_properties(tests_avoid_participant_test PROPERTIES ENVIRONMENT
+    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
+endif()

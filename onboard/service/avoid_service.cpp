@@ -88,6 +88,16 @@ void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
 }
 
 void AvoidService::on_depth(const idl::DepthFrame& frame, AvoidOutput* out) {
+  const std::size_t before = out->commands.size();
+  decide(frame, out);
+  if (config_.ack_every_frame && out->commands.size() == before) {
+    Drone& d = drone(frame.drone_id);
+    out->commands.push_back(
+        command(d, frame.drone_id, idl::CommandMode::kIdle, frame.drone_stamp_ns));
+  }
+}
+
+void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
   Drone& d = drone(frame.drone_id);
   d.last_frame_ns = frame.drone_stamp_ns;
   d.seen_frame = true;

@@ -28,6 +28,10 @@ struct AvoidServiceConfig {
   /// No depth frame for this many frame periods while flying: stop-and-hold and a warning.
   double frame_timeout_periods = 3.0;
   std::uint16_t source_id = 1;  ///< Command.source_id of what this service sends
+  /// Answer every depth frame with exactly one command stamped with the frame's time: the
+  /// decision, a land, or an idle (no-op) when there is nothing to say. A lockstep transport
+  /// waits for these; a radio link drops the idles.
+  bool ack_every_frame = false;
 };
 
 /// The core's input from the IDL frame (same zone order).
@@ -88,6 +92,7 @@ class AvoidService {
     DroneStats stats;
   };
   Drone& drone(std::uint16_t id);
+  void decide(const idl::DepthFrame& frame, AvoidOutput* out);
   idl::Command command(Drone& d, std::uint16_t id, idl::CommandMode mode, std::uint64_t now_ns);
 
   AvoidServiceConfig config_;

@@ -242,5 +242,25 @@ TEST(AvoidService, LowBatteryLandsOnceAndAutoTakeOffOnlyWhenAsked) {
   EXPECT_EQ(lands, 1);
 }
 
+TEST(AvoidService, WithAcksEveryFrameGetsExactlyOneCommandWithItsStamp) {
+  AvoidServiceConfig config;
+  config.ack_every_frame = true;
+  AvoidService service(config);
+  AvoidOutput out;
+  // Landed: nothing to decide, an idle ack.
+  service.on_state(state(9, FlightMode::kLanded, 0), &out);
+  service.on_depth(frame(9, kFramePeriodNs, 1900), &out);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].mode, CommandMode::kIdle);
+  EXPECT_EQ(out.commands[0].stamp_ns, kFramePeriodNs);
+  // Flying: the velocity command is the ack.
+  out.clear();
+  service.on_state(state(9, FlightMode::kFlying, 2 * kFramePeriodNs), &out);
+  service.on_depth(frame(9, 2 * kFramePeriodNs, 1900), &out);
+  ASSERT_EQ(out.commands.size(), 1u);
+  EXPECT_EQ(out.commands[0].mode, CommandMode::kVelocity);
+  EXPECT_EQ(out.commands[0].stamp_ns, 2 * kFramePeriodNs);
+}
+
 }  // namespace
 }  // namespace tofpilot::onboard::service

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(TOFPILOT_VERSION));
   int exit_code = 0;
   tofpilot::onboard::cli::add_commands(app, &exit_code);
+  tofpilot::onboard::cli::add_avoid_command(app, &exit_code);
   tofpilot::dds::cli::add_commands(app, &exit_code);
   tofpilot::dds::cli::add_bench_commands(app, &exit_code);
   tofpilot::sim::cli::add_commands(app, &exit_code);

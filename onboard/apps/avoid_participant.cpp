@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "avoid_participant.hpp"
+
+namespace tofpilot::onboard::cli {
+
+AvoidParticipant::AvoidParticipant(const AvoidParticipantOptions& options, std::ostream* log)
+    : options_(options), log_(log), service_(options.service) {
+  participant_ = dds::Participant::create(options_.dds);
+  depth_ = participant_->create_reader<idl::DepthFrame>();
+  state_ = participant_->create_reader<idl::DroneState>();
+  ground_ = participant_->create_reader<idl::Command>();
+  command_ = participant_->create_writer<idl::Command>();
+  decision_ = participant_->create_writer<idl::AvoidanceDecision>();
+}
+
+AvoidParticipant::~AvoidParticipant() {
+  // Endpoints before the participant (the DDS layer's rule).
+  decision_.reset();
+  command_.reset();
+  ground_.reset();
+  state_.reset();
+  depth_.reset();
+  participant_.reset();
+}
+
+std::size_t AvoidParticipant::spin_once(std::chrono::milliseconds timeout) {
+  depth_->wait(timeout);
+  states_in_.clear();
+  commands_in_.clear();
+  frames_in_.clear();
+  // States before frames: a frame is decided with the flight mode and battery sent before it.
+  state_->take(&states_in_);
+  ground_->take(&commands_in_);
+  depth_->take(&frames_in_);
+  out_.clear();
+  for (const auto& s : states_in_) {
+    if (wanted(s.drone_id)) service_.on_state(s, &out_);
+  }
+  for (const auto& c : commands_in_) {
+    if (wanted(c.drone_id)) service_.on_command(c);
+  }
+  for (const auto& f : frames_in_) {
+    if (wanted(f.drone_id)) service_.on_depth(f, &out_);
+  }
+  for (const auto& c : out_.commands) command_->write(c);
+  for (const auto& d : out_.decisions) decision_->write(d);
+  if (log_) {
+    for (const auto& w : out_.warnings) *log_ << "warning: " << w << "\n";
+  }
+  frames_ += frames_in_.size();
+  return frames_in_.size();
+}
+
+void AvoidParticipant::run(const std::atomic<bool>& stop) {
+  while (!stop) spin_once(std::chrono::milliseconds(50));
+}
+
+}  // namespace tofpilot::onboard::cli
