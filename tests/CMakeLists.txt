@@ -65,3 +65,26 @@ if(TOFPILOT_SANITIZER)
   set_tests_properties(tests_avoid_participant_test PROPERTIES ENVIRONMENT
     "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
 endif()
+
+# A lockstep flight over DDS (simulator side + `tofpilot avoid`) against the in-process flight.
+add_executable(sim_dds_equivalence_test sim_dds_equivalence_test.cpp)
+target_link_libraries(sim_dds_equivalence_test PRIVATE tofpilot::avoid_cli tofpilot::sim_cli
+                      GTest::gtest GTest::gtest_main)
+tofpilot_warnings(sim_dds_equivalence_test)
+add_test(NAME tests_sim_dds_equivalence_test
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:sim_dds_equivalence_test>)
+set_tests_properties(tests_sim_dds_equivalence_test PROPERTIES LABELS "dds;netns;sim" TIMEOUT 300)
+if(TOFPILOT_SANITIZER)
+  set_tests_properties(tests_sim_dds_equivalence_test PROPERTIES ENVIRONMENT
+    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
+endif()
+
+# The same over two processes (`tofpilot sim serve` + `tofpilot avoid --lockstep`), two vendors.
+add_test(NAME tests_sim_serve_avoid_test
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/sim_serve_avoid_test.sh
+                 $<TARGET_FILE:tofpilot>)
+set_tests_properties(tests_sim_serve_avoid_test PROPERTIES LABELS "dds;netns;sim;cli" TIMEOUT 300)
+if(TOFPILOT_SANITIZER)
+  set_tests_properties(tests_sim_serve_avoid_test PROPERTIES ENVIRONMENT
+    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
+endif()

@@ -88,13 +88,24 @@ void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
 }
 
 void AvoidService::on_depth(const idl::DepthFrame& frame, AvoidOutput* out) {
+  Drone& d = drone(frame.drone_id);
+  // The same frame again (a retransmission: the answer may have been lost): answer it again,
+  // never decide twice (the core's history would advance).
+  if (d.seen_frame && frame.seq == d.last_frame_seq &&
+      frame.drone_stamp_ns == d.last_frame_stamp_ns) {
+    out->commands.insert(out->commands.end(), d.last_answer.begin(), d.last_answer.end());
+    return;
+  }
   const std::size_t before = out->commands.size();
   decide(frame, out);
   if (config_.ack_every_frame && out->commands.size() == before) {
-    Drone& d = drone(frame.drone_id);
     out->commands.push_back(
         command(d, frame.drone_id, idl::CommandMode::kIdle, frame.drone_stamp_ns));
   }
+  d.last_frame_seq = frame.seq;
+  d.last_frame_stamp_ns = frame.drone_stamp_ns;
+  d.last_answer.assign(out->commands.begin() + static_cast<std::ptrdiff_t>(before),
+                       out->commands.end());
 }
 
 void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {

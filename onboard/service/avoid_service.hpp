@@ -87,6 +87,9 @@ class AvoidService {
     float hold_z_m = 0.0f;  // the last commanded height
     std::uint64_t last_frame_ns = 0;
     bool seen_frame = false;
+    std::uint32_t last_frame_seq = 0;
+    std::uint64_t last_frame_stamp_ns = 0;  // of the last frame itself (last_frame_ns moves)
+    std::vector<idl::Command> last_answer;  // what the last frame got (resent for a repeat)
     std::uint32_t seq = 0;
     std::uint32_t decision_seq = 0;
     DroneStats stats;

@@ -262,5 +262,19 @@ TEST(AvoidService, WithAcksEveryFrameGetsExactlyOneCommandWithItsStamp) {
   EXPECT_EQ(out.commands[0].stamp_ns, 2 * kFramePeriodNs);
 }
 
+TEST(AvoidService, ARepeatedFrameGetsTheSameAnswerWithoutDecidingTwice) {
+  AvoidService service({});
+  AvoidOutput first, again;
+  service.on_state(state(10, FlightMode::kFlying, 0), &first);
+  const idl::DepthFrame f = frame(10, kFramePeriodNs, 600, 0, 3, 1);  // close, left: hard turn
+  service.on_depth(f, &first);
+  service.on_depth(f, &again);  // retransmitted
+  ASSERT_EQ(first.commands.size(), 1u);
+  ASSERT_EQ(again.commands.size(), 1u);
+  EXPECT_EQ(again.commands[0], first.commands[0]);
+  EXPECT_TRUE(again.decisions.empty());
+  EXPECT_EQ(service.stats(10)->frames, 1u);  // decided once
+}
+
 }  // namespace
 }  // namespace tofpilot::onboard::service

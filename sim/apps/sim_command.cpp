@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "dds_lockstep.hpp"
 
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/plot.hpp"
@@ -341,6 +342,84 @@ int run_sweep_command(const SweepArgs& a) {
   return 0;
 }
 
+struct ServeArgs {
+  std::string world;
+  int drones = 1;
+  std::uint64_t seed = 7;
+  double duration = NAN;
+  std::string dds = "fastdds";
+  std::uint32_t domain = 0;
+  std::string network = "localhost";
+  bool no_takeoff = false;
+  double wait_peer_s = 10.0;
+  bool json = false;
+  std::string plot;
+};
+
+int run_serve(const ServeArgs& a) {
+  World world;
+  if (!load_or_report(a.world, &world)) return kExitUsage;
+  RunOptions options;
+  options.seed = a.seed;
+  options.drones = a.drones;
+  if (!std::isnan(a.duration)) options.duration_s = a.duration;
+  DdsLockstepOptions link_options;
+  link_options.dds.vendor = *dds::parse_vendor(a.dds);
+  link_options.dds.domain_id = a.domain;
+  link_options.dds.scope =
+      a.network == "lan" ? dds::NetworkScope::kLan : dds::NetworkScope::kLocalhost;
+  link_options.dds.name = "tofpilot sim serve";
+  link_options.takeoff = !a.no_takeoff;
+  link_options.takeoff_height_m = static_cast<float>(world.run.cruise_height_m);
+  try {
+    const SimConfig config = make_sim_config(world, options);
+    DdsLockstepController link(link_options);
+    std::cerr << "tofpilot sim serve: " << world.name << ", " << a.drones << " drone(s), " << a.dds
+              << " domain " << a.domain << ", lockstep; waiting for an avoidance "
+              << "participant (tofpilot avoid --lockstep)\n";
+    if (!link.wait_for_peer(std::chrono::milliseconds(static_cast<long>(a.wait_peer_s * 1000)))) {
+      std::cerr << "error: no avoidance participant matched within " << a.wait_peer_s
+                << " s (start `tofpilot avoid --lockstep` on the same --dds/--domain/--network)\n";
+      return kExitRuntime;
+    }
+    Simulation sim(world, config, &link);
+    {
+      ProgressBar bar(!a.json);
+      sim.run([&](double t) {
+        bar.update(t, config.max_time_s,
+                   fixed(t, 0) + " / " + fixed(config.max_time_s, 0) + " s simulated");
+      });
+    }
+    const auto& c = link.counters();
+    if (a.json) {
+      for (const auto& s : sim.summaries()) {
+        std::cout << summary_json(s, world.name, a.seed, world.run.vmax_mps).dump() << "\n";
+      }
+    } else {
+      std::cout << "world " << world.name << ": " << sim.drone_count() << " drone(s) over DDS "
+                << "in lockstep, seed " << a.seed << "; " << fixed(sim.time_s(), 1)
+                << " s simulated; frames sent " << c.frames_sent << ", resent " << c.frames_resent
+                << ", unanswered " << c.frames_unanswered << ", commands applied "
+                << c.commands_applied << "\n";
+      for (const auto& s : sim.summaries()) std::cout << describe(s) << "\n";
+    }
+    if (!a.plot.empty()) {
+      TrajectoryPlotOptions po;
+      po.title = world.name + " over DDS, seed " + std::to_string(a.seed);
+      if (!write_file(a.plot, render_trajectory_svg(world, sim.tracks(), po), std::cerr)) {
+        return kExitRuntime;
+      }
+    }
+    return c.frames_unanswered == 0 ? 0 : kExitRuntime;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << option_error(e.what()) << "\n";
+    return kExitUsage;
+  } catch (const dds::DdsError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+}
+
 int run_worlds() {
   for (const auto& name : bundled_world_names()) {
     try {
@@ -442,6 +521,41 @@ void add_commands(CLI::App& app, int* exit_code) {
   bench->callback([bench_seconds, bench_world, exit_code] {
     *exit_code = run_bench(*bench_seconds, *bench_world);
   });
+
+  auto serve_args = std::make_shared<ServeArgs>();
+  CLI::App* serve = sim->add_subcommand(
+      "serve",
+      "Run the simulator as a DDS participant in lockstep: publishes tofpilot/state and "
+      "tofpilot/depth, applies tofpilot/command, and waits for each frame's answer from "
+      "`tofpilot avoid --lockstep`, so the flight is the same at any speed (and the same as "
+      "`sim run`). All traffic stays on 127.0.0.1 unless --network lan is given.");
+  serve->add_option("--world", serve_args->world, "World name or YAML file")->required();
+  serve->add_option("--drones", serve_args->drones, "Number of drones (one per world spawn)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  serve->add_option("--seed", serve_args->seed, "Seed of every random source")
+      ->capture_default_str();
+  serve
+      ->add_option("--duration", serve_args->duration,
+                   "Flight time in s; the run ends 20 s later (default: the world's)")
+      ->check(CLI::Range(1.0, 86400.0));
+  serve->add_option("--dds", serve_args->dds, "DDS vendor")
+      ->check(CLI::IsMember({"fastdds", "cyclone"}))
+      ->capture_default_str();
+  serve->add_option("--domain", serve_args->domain, "DDS domain id")->capture_default_str();
+  serve->add_option("--network", serve_args->network, "localhost (default) or lan")
+      ->check(CLI::IsMember({"localhost", "lan"}))
+      ->capture_default_str();
+  serve->add_flag("--no-takeoff", serve_args->no_takeoff,
+                  "Do not take the drones off at the start (the ground or avoid does)");
+  serve
+      ->add_option("--wait-peer", serve_args->wait_peer_s,
+                   "Seconds to wait for the avoidance participant")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  serve->add_flag("--json", serve_args->json, "One JSON object per drone on stdout");
+  serve->add_option("--plot", serve_args->plot, "Write an SVG floor plan with the trajectories");
+  serve->callback([serve_args, exit_code] { *exit_code = run_serve(*serve_args); });
 
   CLI::App* worlds = sim->add_subcommand("worlds", "List the bundled worlds.");
   worlds->callback([exit_code] { *exit_code = run_worlds(); });
