@@ -51,40 +51,35 @@ set_tests_properties(onboard_m4_synthetic_equivalence PROPERTIES
   RUN_SERIAL TRUE
   ENVIRONMENT "TOFPILOT_M4_BENCH_HOST=$<TARGET_FILE:tofpilot_m4_bench_host>")
 
-# `tofpilot avoid` over DDS against a peer playing the drones and the ground (netns, every
-# vendor pair).
+# A test that opens sockets: runs inside tools/netns-run (a private namespace, loopback only).
+function(tofpilot_add_netns_test name labels)
+  add_test(NAME ${name} COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 300)
+  if(TOFPILOT_SANITIZER)
+    # Debian's libfastrtps frees one object through the wrong type (see idl/dds/test).
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT
+      "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
+  endif()
+endfunction()
+
+# `tofpilot avoid` over DDS against a peer playing the drones and the ground (every vendor pair).
 add_executable(avoid_participant_test avoid_participant_test.cpp)
 target_link_libraries(avoid_participant_test PRIVATE tofpilot::avoid_cli GTest::gtest
                       GTest::gtest_main)
-target_include_directories(avoid_participant_test PRIVATE ${CMAKE_SOURCE_DIR}/idl/dds/test)
+target_include_directories(avoid_participant_test PRIVATE ${CMAKE_SOURCE_DIR}/idl/dds/test
+                           ${CMAKE_CURRENT_SOURCE_DIR})
 tofpilot_warnings(avoid_participant_test)
-add_test(NAME tests_avoid_participant_test
-         COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:avoid_participant_test>)
-set_tests_properties(tests_avoid_participant_test PROPERTIES LABELS "dds;netns" TIMEOUT 300)
-if(TOFPILOT_SANITIZER)
-  set_tests_properties(tests_avoid_participant_test PROPERTIES ENVIRONMENT
-    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
-endif()
+tofpilot_add_netns_test(tests_avoid_participant_test "dds;netns"
+                        $<TARGET_FILE:avoid_participant_test>)
 
 # A lockstep flight over DDS (simulator side + `tofpilot avoid`) against the in-process flight.
 add_executable(sim_dds_equivalence_test sim_dds_equivalence_test.cpp)
 target_link_libraries(sim_dds_equivalence_test PRIVATE tofpilot::avoid_cli tofpilot::sim_cli
                       GTest::gtest GTest::gtest_main)
 tofpilot_warnings(sim_dds_equivalence_test)
-add_test(NAME tests_sim_dds_equivalence_test
-         COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run $<TARGET_FILE:sim_dds_equivalence_test>)
-set_tests_properties(tests_sim_dds_equivalence_test PROPERTIES LABELS "dds;netns;sim" TIMEOUT 300)
-if(TOFPILOT_SANITIZER)
-  set_tests_properties(tests_sim_dds_equivalence_test PROPERTIES ENVIRONMENT
-    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
-endif()
+tofpilot_add_netns_test(tests_sim_dds_equivalence_test "dds;netns;sim"
+                        $<TARGET_FILE:sim_dds_equivalence_test>)
 
 # The same over two processes (`tofpilot sim serve` + `tofpilot avoid --lockstep`), two vendors.
-add_test(NAME tests_sim_serve_avoid_test
-         COMMAND ${CMAKE_SOURCE_DIR}/tools/netns-run ${CMAKE_CURRENT_SOURCE_DIR}/sim_serve_avoid_test.sh
-                 $<TARGET_FILE:tofpilot>)
-set_tests_properties(tests_sim_serve_avoid_test PROPERTIES LABELS "dds;netns;sim;cli" TIMEOUT 300)
-if(TOFPILOT_SANITIZER)
-  set_tests_properties(tests_sim_serve_avoid_test PROPERTIES ENVIRONMENT
-    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:new_delete_type_mismatch=0")
-endif()
+tofpilot_add_netns_test(tests_sim_serve_avoid_test "dds;netns;sim;cli"
+                        ${CMAKE_CURRENT_SOURCE_DIR}/sim_serve_avoid_test.sh $<TARGET_FILE:tofpilot>)

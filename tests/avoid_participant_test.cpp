@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "testing/eventually.hpp"
 #include "vendor_pairs.hpp"
 
 namespace tofpilot::onboard::cli {
@@ -23,15 +24,7 @@ using idl::FlightMode;
 
 constexpr std::uint64_t kFramePeriodNs = 66'666'667;
 
-template <typename F>
-bool eventually(F&& done, std::chrono::milliseconds limit = 10000ms) {
-  const auto end = Clock::now() + limit;
-  while (!done()) {
-    if (Clock::now() > end) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
+using tofpilot::testing::eventually;
 
 idl::DroneState flying(std::uint16_t id, std::uint64_t t) {
   idl::DroneState s{};
