@@ -47,9 +47,7 @@ int run_bench(double sim_seconds, const std::string& world_name) {
       // The paper policy sees another Crazyflie only at short range, so a dense swarm soon
       // collides; the bench keeps every drone flying (and sensing the others) instead.
       config.drone_collisions = false;
-      PaperControllerConfig cc;
-      cc.params.max_vx_mps = static_cast<float>(world.run.vmax_mps);
-      cc.params.default_height_m = static_cast<float>(world.run.cruise_height_m);
+      PaperControllerConfig cc = make_controller_config(world, options);
       cc.flight_time_s = sim_seconds + 60.0;  // keep flying through the measured window
       PaperController controller(cc);
       Simulation sim(world, config, &controller);

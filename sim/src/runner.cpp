@@ -11,7 +11,6 @@
 #include "tofpilot/sim/paper_controller.hpp"
 
 namespace tofpilot::sim {
-namespace {
 
 PaperControllerConfig make_controller_config(const World& world, const RunOptions& options) {
   PaperControllerConfig c;
@@ -24,8 +23,6 @@ PaperControllerConfig make_controller_config(const World& world, const RunOption
   c.params.frame_period_s = static_cast<float>(1.0 / options.tof_rate_hz);
   return c;
 }
-
-}  // namespace
 
 SimConfig make_sim_config(const World& world, const RunOptions& options) {
   SimConfig config;

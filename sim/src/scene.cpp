@@ -153,8 +153,8 @@ Scene::Scene(const World& world, double cell_m) : world_(&world), cell_m_(cell_m
     }
 }
 
-void Scene::test_obstacle(int index, const Vec3& o, const Vec3& d, double max_t,
-                          RayHit* best) const noexcept {
+void Scene::intersect_obstacle(int index, const Vec3& o, const Vec3& d, double max_t,
+                               RayHit* best) const noexcept {
   const Obstacle& ob = world_->obstacles[static_cast<std::size_t>(index)];
   const Vec2 o2{o.x, o.y}, d2{d.x, d.y};
   const double limit = std::min(max_t, best->range_m);
@@ -339,7 +339,7 @@ RayHit Scene::cast(const Vec3& o, const Vec3& d, double max_range_m, std::span<c
           const std::uint32_t idx = refs_[r];
           if (stamp_[idx] == query_ || static_cast<int>(idx) == skip_obstacle) continue;
           stamp_[idx] = query_;
-          test_obstacle(static_cast<int>(idx), o, d, max_t, &obstacle_hit);
+          intersect_obstacle(static_cast<int>(idx), o, d, max_t, &obstacle_hit);
         }
         const double cell_exit = std::min(t_max_x, t_max_y);
         if (obstacle_hit.kind != TargetKind::kNone && obstacle_hit.range_m <= cell_exit) break;

@@ -22,8 +22,6 @@ struct PaperControllerConfig {
   double flight_time_s = 0.0;
 };
 
-using onboard::service::to_core_frame;
-
 class PaperController final : public Controller {
  public:
   explicit PaperController(const PaperControllerConfig& config);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tofpilot/sim/engine.hpp"
+#include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/plot.hpp"
 #include "tofpilot/sim/world.hpp"
 
@@ -41,6 +42,11 @@ struct RunResult {
 /// The SimConfig and controller configuration a RunOptions stands for (for callers that drive
 /// the engine themselves, e.g. over DDS).
 [[nodiscard]] SimConfig make_sim_config(const World& world, const RunOptions& options);
+
+/// The paper controller's configuration a RunOptions stands for (vmax, cruise height,
+/// steering, flight timer, frame period).
+[[nodiscard]] PaperControllerConfig make_controller_config(const World& world,
+                                                           const RunOptions& options);
 
 /// Flies `options.drones` drones with the paper policy until they are down or time is up.
 /// `progress(sim_s, max_s)` is called about once per simulated second.

@@ -73,9 +73,7 @@ class Scene {
   /// Exact ray test of one static obstacle; updates *best when it is hit nearer than both
   /// best->range_m and max_t.
   void intersect_obstacle(int index, const Vec3& o, const Vec3& d, double max_t,
-                          RayHit* best) const noexcept {
-    test_obstacle(index, o, d, max_t, best);
-  }
+                          RayHit* best) const noexcept;
   /// Floor and ceiling only.
   [[nodiscard]] RayHit cast_planes(const Vec3& o, const Vec3& d, double max_range_m) const noexcept;
 
@@ -94,8 +92,6 @@ class Scene {
   // (per axis) of center.
   template <typename Visit>
   void for_each_near(Vec2 center, double reach_m, Visit&& visit) const;
-  void test_obstacle(int index, const Vec3& o, const Vec3& d, double max_t,
-                     RayHit* best) const noexcept;
 
   const World* world_;
   double cell_m_;
