@@ -11,7 +11,7 @@ find_program(TOFPILOT_FASTDDSGEN fastddsgen REQUIRED)
 find_program(TOFPILOT_IDLC idlc REQUIRED)
 
 set(TOFPILOT_IDL_FILES
-  depth_frame drone_state command avoidance_decision link_status)
+  depth_frame drone_state command avoidance_decision link_status sim_clock)
 
 set(fast_dir ${CMAKE_BINARY_DIR}/generated/idl/fastdds/tofpilot/msg)
 set(cyc_dir ${CMAKE_BINARY_DIR}/generated/idl/cyclone/tofpilot/msg)

@@ -36,12 +36,15 @@ std::string_view to_string(DecisionBranch v) noexcept {
 std::string_view to_string(LinkKind v) noexcept {
   return name_of(v, std::array<std::string_view, 3>{"radio", "udp", "simulator"});
 }
+std::string_view to_string(ClockPacing v) noexcept {
+  return name_of(v, std::array<std::string_view, 3>{"lockstep", "paced", "finished"});
+}
 std::string_view to_string(QosProfile p) noexcept {
   return name_of(p, std::array<std::string_view, 4>{"sensor", "command", "state", "decision"});
 }
 std::string_view to_string(MessageKind k) noexcept {
-  return name_of(k, std::array<std::string_view, 5>{"DepthFrame", "DroneState", "Command",
-                                                    "AvoidanceDecision", "LinkStatus"});
+  return name_of(k, std::array<std::string_view, 6>{"DepthFrame", "DroneState", "Command",
+                                                    "AvoidanceDecision", "LinkStatus", "SimClock"});
 }
 
 }  // namespace tofpilot::idl

@@ -37,6 +37,7 @@ decltype(auto) with_message_type(idl::MessageKind kind, Fn&& fn) {
     case idl::MessageKind::kAvoidanceDecision:
       return fn.template operator()<idl::AvoidanceDecision>();
     case idl::MessageKind::kLinkStatus: return fn.template operator()<idl::LinkStatus>();
+    case idl::MessageKind::kSimClock: return fn.template operator()<idl::SimClock>();
   }
   return fn.template operator()<idl::DepthFrame>();
 }

@@ -17,6 +17,7 @@
 #include "tofpilot/msg/depth_frame.h"
 #include "tofpilot/msg/drone_state.h"
 #include "tofpilot/msg/link_status.h"
+#include "tofpilot/msg/sim_clock.h"
 
 namespace tofpilot::dds::detail {
 namespace {

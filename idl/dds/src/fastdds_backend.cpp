@@ -32,6 +32,7 @@
 #include "tofpilot/msg/depth_framePubSubTypes.h"
 #include "tofpilot/msg/drone_statePubSubTypes.h"
 #include "tofpilot/msg/link_statusPubSubTypes.h"
+#include "tofpilot/msg/sim_clockPubSubTypes.h"
 
 namespace tofpilot::dds::detail {
 namespace {

@@ -134,6 +134,13 @@ std::optional<InvalidReason> validate(const idl::LinkStatus& m) noexcept {
   return std::nullopt;
 }
 
+std::optional<InvalidReason> validate(const idl::SimClock& m) noexcept {
+  if (!enum_ok(m.pacing)) return InvalidReason::kBadEnum;
+  if (!finite(m.rate)) return InvalidReason::kNonFinite;
+  if (m.rate < 0.0f) return InvalidReason::kOutOfRange;
+  return std::nullopt;
+}
+
 // ---- Writer -------------------------------------------------------------------------------
 
 template <typename Msg>

@@ -73,6 +73,7 @@ void make_valid(idl::LinkStatus* m) {
   m->quality_pct = m->quality_pct % 101;
   m->loss_pct = 12.5f;
 }
+void make_valid(idl::SimClock* m) { m->rate = 4.0f; }
 TOFPILOT_MESSAGES(TOFPILOT_MAKE_SAMPLE)
 
 // ---- the matrix ----------------------------------------------------------------------------
@@ -180,6 +181,10 @@ TEST_P(InteropTest, AvoidanceDecisionRoundTripsFieldExactAndLateJoinersFollowThe
 }
 TEST_P(InteropTest, LinkStatusRoundTripsFieldExactAndLateJoinersFollowTheQos) {
   round_trip<idl::LinkStatus>(5);
+}
+
+TEST_P(InteropTest, SimClockRoundTripsFieldExactAndLateJoinersFollowTheQos) {
+  round_trip<idl::SimClock>(6);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVendorPairs, InteropTest, testing::all_vendor_pairs(),

@@ -86,6 +86,18 @@ TEST(ValidationTest, LinkPercentages) {
   EXPECT_EQ(validate(l), InvalidReason::kBadEnum);
 }
 
+TEST(ValidationTest, SimClockRateAndPacing) {
+  idl::SimClock c{};
+  EXPECT_EQ(validate(c), std::nullopt);
+  c.rate = -1.0f;
+  EXPECT_EQ(validate(c), InvalidReason::kOutOfRange);
+  c.rate = kNan;
+  EXPECT_EQ(validate(c), InvalidReason::kNonFinite);
+  c.rate = 1.0f;
+  c.pacing = static_cast<idl::ClockPacing>(3);
+  EXPECT_EQ(validate(c), InvalidReason::kBadEnum);
+}
+
 TEST(ValidationTest, VendorNamesParse) {
   EXPECT_EQ(parse_vendor("fastdds"), Vendor::kFastDds);
   EXPECT_EQ(parse_vendor("cyclone"), Vendor::kCyclone);

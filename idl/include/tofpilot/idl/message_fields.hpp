@@ -80,10 +80,20 @@
   FIELD(float, loss_pct)                                \
   FIELD(float, latency_ms)
 
+#define TOFPILOT_SIM_CLOCK_FIELDS(FIELD, ENUM, ARRAY) \
+  FIELD(std::uint16_t, drone_id)                      \
+  ENUM(ClockPacing, pacing)                           \
+  FIELD(std::uint16_t, drone_count)                   \
+  FIELD(std::uint32_t, seq)                           \
+  FIELD(std::uint64_t, sim_time_ns)                   \
+  FIELD(std::uint64_t, wall_stamp_ns)                 \
+  FIELD(float, rate)
+
 // Every message: X(CppName, snake_name, FIELDS-macro).
 #define TOFPILOT_MESSAGES(X)                                                   \
   X(DepthFrame, depth_frame, TOFPILOT_DEPTH_FRAME_FIELDS)                      \
   X(DroneState, drone_state, TOFPILOT_DRONE_STATE_FIELDS)                      \
   X(Command, command, TOFPILOT_COMMAND_FIELDS)                                 \
   X(AvoidanceDecision, avoidance_decision, TOFPILOT_AVOIDANCE_DECISION_FIELDS) \
-  X(LinkStatus, link_status, TOFPILOT_LINK_STATUS_FIELDS)
+  X(LinkStatus, link_status, TOFPILOT_LINK_STATUS_FIELDS)                      \
+  X(SimClock, sim_clock, TOFPILOT_SIM_CLOCK_FIELDS)

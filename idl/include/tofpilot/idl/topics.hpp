@@ -17,7 +17,8 @@ enum class MessageKind : std::uint8_t {
   kDroneState,
   kCommand,
   kAvoidanceDecision,
-  kLinkStatus
+  kLinkStatus,
+  kSimClock
 };
 
 /// QoS classes, identical in both vendors (docs/topics.md):
@@ -38,7 +39,7 @@ struct TopicInfo {
   std::string_view description;
 };
 
-inline constexpr std::array<TopicInfo, 5> kTopics{{
+inline constexpr std::array<TopicInfo, 7> kTopics{{
     {"tofpilot/depth", MessageKind::kDepthFrame, "tofpilot::msg::DepthFrame", QosProfile::kSensor,
      15.0, "multi-zone ToF frames (front/back sensor)"},
     {"tofpilot/state", MessageKind::kDroneState, "tofpilot::msg::DroneState", QosProfile::kState,
@@ -49,6 +50,10 @@ inline constexpr std::array<TopicInfo, 5> kTopics{{
      QosProfile::kDecision, 15.0, "what the avoidance core saw and chose for each frame"},
     {"tofpilot/link", MessageKind::kLinkStatus, "tofpilot::msg::LinkStatus", QosProfile::kState,
      1.0, "radio / UDP link quality, rates, loss, latency"},
+    {"tofpilot/truth", MessageKind::kDroneState, "tofpilot::msg::DroneState", QosProfile::kSensor,
+     20.0, "simulator ground truth (same type as state; never read by the avoidance core)"},
+    {"tofpilot/clock", MessageKind::kSimClock, "tofpilot::msg::SimClock", QosProfile::kState, 10.0,
+     "simulation time (drone_id 0; one sample per 0.1 s simulated)"},
 }};
 
 /// The topic of that name, if any.
@@ -59,7 +64,7 @@ inline constexpr std::array<TopicInfo, 5> kTopics{{
   return std::nullopt;
 }
 
-/// The default topic of a message kind.
+/// The default topic of a message kind (the first row carrying it).
 [[nodiscard]] constexpr const TopicInfo& topic_of(MessageKind kind) noexcept {
   for (const TopicInfo& t : kTopics) {
     if (t.kind == kind) return t;
@@ -69,7 +74,7 @@ inline constexpr std::array<TopicInfo, 5> kTopics{{
 
 static_assert(
     [] {
-      for (std::uint8_t k = 0; k < 5; ++k) {
+      for (std::uint8_t k = 0; k < 6; ++k) {
         bool found = false;
         for (const TopicInfo& t : kTopics) found = found || t.kind == static_cast<MessageKind>(k);
         if (!found) return false;

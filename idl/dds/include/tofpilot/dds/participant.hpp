@@ -63,6 +63,7 @@ inline constexpr std::size_t kInvalidReasonCount = 5;
 [[nodiscard]] std::optional<InvalidReason> validate(const idl::Command& m) noexcept;
 [[nodiscard]] std::optional<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept;
 [[nodiscard]] std::optional<InvalidReason> validate(const idl::LinkStatus& m) noexcept;
+[[nodiscard]] std::optional<InvalidReason> validate(const idl::SimClock& m) noexcept;
 
 /// What an endpoint has seen from the middleware.
 struct EndpointStatus {
