@@ -7,7 +7,6 @@
 namespace tofpilot::sim::cli {
 
 using Clock = std::chrono::steady_clock;
-constexpr std::uint16_t kSimulatorSource = 2;
 
 DdsLockstepController::DdsLockstepController(const DdsLockstepOptions& options)
     : options_(options) {

@@ -10,6 +10,8 @@
 #include <memory>
 #include <vector>
 
+#include "dds_paced.hpp"
+
 #include "tofpilot/dds/participant.hpp"
 #include "tofpilot/sim/controller.hpp"
 
@@ -45,6 +47,8 @@ class DdsLockstepController final : public Controller {
     std::uint64_t commands_applied = 0;
   };
   [[nodiscard]] const Counters& counters() const noexcept { return counters_; }
+  /// For the serve command's other topics (truth, clock): one participant per process.
+  [[nodiscard]] dds::Participant& participant() noexcept { return *participant_; }
 
  private:
   DdsLockstepOptions options_;

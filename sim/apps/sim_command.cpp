@@ -2,8 +2,10 @@
 // `tofpilot sim run|sweep|bench|worlds`.
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -11,6 +13,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -18,6 +21,7 @@
 
 #include "commands.hpp"
 #include "dds_lockstep.hpp"
+#include "dds_paced.hpp"
 
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/plot.hpp"
@@ -354,7 +358,65 @@ struct ServeArgs {
   double wait_peer_s = 10.0;
   bool json = false;
   std::string plot;
+  bool realtime = false;
+  double rate = 0.0;  // 0: lockstep
+  double hold_after_s = 0.3;
+  double land_after_s = 5.0;
 };
+
+std::atomic<bool> g_serve_stop{false};
+extern "C" void on_serve_signal(int) { g_serve_stop = true; }
+
+/// Publishes truth at 20 Hz and the clock at 10 Hz of simulated time.
+class SimTopicSchedule {
+ public:
+  SimTopicSchedule(SimTopicWriters* writers, idl::ClockPacing pacing, double rate)
+      : writers_(writers), pacing_(pacing), rate_(rate) {}
+  void after_step(const Simulation& sim, std::uint16_t first_id) {
+    const std::uint64_t t = sim.time_ns();
+    if (t >= next_truth_ns_) {
+      writers_->publish_truth(sim, first_id);
+      next_truth_ns_ = t + 50'000'000;
+    }
+    if (t >= next_clock_ns_) {
+      writers_->publish_clock(sim, pacing_, rate_);
+      next_clock_ns_ = t + 100'000'000;
+    }
+  }
+  void finish(const Simulation& sim, std::uint16_t first_id) {
+    writers_->publish_truth(sim, first_id);
+    writers_->publish_clock(sim, idl::ClockPacing::kFinished, rate_);
+  }
+
+ private:
+  SimTopicWriters* writers_;
+  idl::ClockPacing pacing_;
+  double rate_;
+  std::uint64_t next_truth_ns_ = 0;
+  std::uint64_t next_clock_ns_ = 0;
+};
+
+int report_serve(const ServeArgs& a, const World& world, const Simulation& sim,
+                 const std::string& link_text) {
+  if (a.json) {
+    for (const auto& s : sim.summaries()) {
+      std::cout << summary_json(s, world.name, a.seed, world.run.vmax_mps).dump() << "\n";
+    }
+  } else {
+    std::cout << "world " << world.name << ": " << sim.drone_count() << " drone(s) over DDS "
+              << link_text << ", seed " << a.seed << "; " << fixed(sim.time_s(), 1)
+              << " s simulated" << (g_serve_stop ? " (stopped)" : "") << "\n";
+    for (const auto& s : sim.summaries()) std::cout << describe(s) << "\n";
+  }
+  if (!a.plot.empty()) {
+    TrajectoryPlotOptions po;
+    po.title = world.name + " over DDS, seed " + std::to_string(a.seed);
+    if (!write_file(a.plot, render_trajectory_svg(world, sim.tracks(), po), std::cerr)) {
+      return kExitRuntime;
+    }
+  }
+  return 0;
+}
 
 int run_serve(const ServeArgs& a) {
   World world;
@@ -363,54 +425,104 @@ int run_serve(const ServeArgs& a) {
   options.seed = a.seed;
   options.drones = a.drones;
   if (!std::isnan(a.duration)) options.duration_s = a.duration;
-  DdsLockstepOptions link_options;
-  link_options.dds.vendor = *dds::parse_vendor(a.dds);
-  link_options.dds.domain_id = a.domain;
-  link_options.dds.scope =
-      a.network == "lan" ? dds::NetworkScope::kLan : dds::NetworkScope::kLocalhost;
-  link_options.dds.name = "tofpilot sim serve";
-  link_options.takeoff = !a.no_takeoff;
-  link_options.takeoff_height_m = static_cast<float>(world.run.cruise_height_m);
+  dds::ParticipantConfig dds_config;
+  dds_config.vendor = *dds::parse_vendor(a.dds);
+  dds_config.domain_id = a.domain;
+  dds_config.scope = a.network == "lan" ? dds::NetworkScope::kLan : dds::NetworkScope::kLocalhost;
+  dds_config.name = "tofpilot sim serve";
+  const double rate = a.realtime ? 1.0 : a.rate;
+  g_serve_stop = false;
+  std::signal(SIGINT, on_serve_signal);
+  std::signal(SIGTERM, on_serve_signal);
+  const auto stopped = [] { return g_serve_stop.load(); };
   try {
     const SimConfig config = make_sim_config(world, options);
-    DdsLockstepController link(link_options);
-    std::cerr << "tofpilot sim serve: " << world.name << ", " << a.drones << " drone(s), " << a.dds
-              << " domain " << a.domain << ", lockstep; waiting for an avoidance "
-              << "participant (tofpilot avoid --lockstep)\n";
-    if (!link.wait_for_peer(std::chrono::milliseconds(static_cast<long>(a.wait_peer_s * 1000)))) {
-      std::cerr << "error: no avoidance participant matched within " << a.wait_peer_s
-                << " s (start `tofpilot avoid --lockstep` on the same --dds/--domain/--network)\n";
-      return kExitRuntime;
-    }
-    Simulation sim(world, config, &link);
-    {
-      ProgressBar bar(!a.json);
-      sim.run([&](double t) {
-        bar.update(t, config.max_time_s,
-                   fixed(t, 0) + " / " + fixed(config.max_time_s, 0) + " s simulated");
-      });
-    }
-    const auto& c = link.counters();
-    if (a.json) {
-      for (const auto& s : sim.summaries()) {
-        std::cout << summary_json(s, world.name, a.seed, world.run.vmax_mps).dump() << "\n";
-      }
-    } else {
-      std::cout << "world " << world.name << ": " << sim.drone_count() << " drone(s) over DDS "
-                << "in lockstep, seed " << a.seed << "; " << fixed(sim.time_s(), 1)
-                << " s simulated; frames sent " << c.frames_sent << ", resent " << c.frames_resent
-                << ", unanswered " << c.frames_unanswered << ", commands applied "
-                << c.commands_applied << "\n";
-      for (const auto& s : sim.summaries()) std::cout << describe(s) << "\n";
-    }
-    if (!a.plot.empty()) {
-      TrajectoryPlotOptions po;
-      po.title = world.name + " over DDS, seed " + std::to_string(a.seed);
-      if (!write_file(a.plot, render_trajectory_svg(world, sim.tracks(), po), std::cerr)) {
+    if (rate <= 0.0) {
+      DdsLockstepOptions link_options;
+      link_options.dds = dds_config;
+      link_options.takeoff = !a.no_takeoff;
+      link_options.takeoff_height_m = static_cast<float>(world.run.cruise_height_m);
+      DdsLockstepController link(link_options);
+      SimTopicWriters topics(link.participant());
+      std::cerr << "tofpilot sim serve: " << world.name << ", " << a.drones << " drone(s), "
+                << a.dds << " domain " << a.domain << ", lockstep; waiting for an avoidance "
+                << "participant (tofpilot avoid --lockstep)\n";
+      if (!link.wait_for_peer(std::chrono::milliseconds(static_cast<long>(a.wait_peer_s * 1000)))) {
+        std::cerr
+            << "error: no avoidance participant matched within " << a.wait_peer_s
+            << " s (start `tofpilot avoid --lockstep` on the same --dds/--domain/--network)\n";
         return kExitRuntime;
       }
+      Simulation sim(world, config, &link);
+      SimTopicSchedule schedule(&topics, idl::ClockPacing::kLockstep, 0.0);
+      {
+        ProgressBar bar(!a.json);
+        double next_progress_s = 0.0;
+        while (!stopped() && sim.step()) {
+          schedule.after_step(sim, config.first_drone_id);
+          if (sim.time_s() >= next_progress_s) {
+            bar.update(
+                sim.time_s(), config.max_time_s,
+                fixed(sim.time_s(), 0) + " / " + fixed(config.max_time_s, 0) + " s simulated");
+            next_progress_s += 1.0;
+          }
+        }
+      }
+      schedule.finish(sim, config.first_drone_id);
+      const auto& c = link.counters();
+      const std::string text = "in lockstep (frames sent " + std::to_string(c.frames_sent) +
+                               ", resent " + std::to_string(c.frames_resent) + ", unanswered " +
+                               std::to_string(c.frames_unanswered) + ", commands applied " +
+                               std::to_string(c.commands_applied) + ")";
+      const int rc = report_serve(a, world, sim, text);
+      return rc != 0 ? rc : (c.frames_unanswered == 0 ? 0 : kExitRuntime);
     }
-    return c.frames_unanswered == 0 ? 0 : kExitRuntime;
+
+    auto participant = dds::Participant::create(dds_config);
+    DdsPacedOptions paced;
+    paced.takeoff = !a.no_takeoff;
+    paced.takeoff_height_m = static_cast<float>(world.run.cruise_height_m);
+    paced.hold_after_s = a.hold_after_s;
+    paced.land_after_s = a.land_after_s;
+    int rc = 0;
+    {
+      DdsPacedController link(*participant, paced);
+      SimTopicWriters topics(*participant);
+      std::cerr << "tofpilot sim serve: " << world.name << ", " << a.drones << " drone(s), "
+                << a.dds << " domain " << a.domain << ", " << fixed(rate, rate < 10 ? 1 : 0)
+                << "x real time; deadman hold after " << fixed(a.hold_after_s, 1)
+                << " s, land after " << fixed(a.land_after_s, 1) << " s\n";
+      Simulation sim(world, config, &link);
+      SimTopicSchedule schedule(&topics, idl::ClockPacing::kPaced, rate);
+      using SteadyClock = std::chrono::steady_clock;
+      const auto start = SteadyClock::now();
+      double next_progress_s = 0.0;
+      while (!stopped() && sim.step()) {
+        schedule.after_step(sim, config.first_drone_id);
+        for (const auto& e : link.take_events()) {
+          std::cerr << "t=" << fixed(sim.time_s(), 2) << " s: " << e << "\n";
+        }
+        if (!a.json && sim.time_s() >= next_progress_s) {
+          std::cerr << "t=" << fixed(sim.time_s(), 0) << " s simulated\n";
+          next_progress_s += 10.0;
+        }
+        // Sleep until the wall clock catches up with rate x simulated time.
+        const auto due = start + std::chrono::duration_cast<SteadyClock::duration>(
+                                     std::chrono::duration<double>(sim.time_s() / rate));
+        if (due > SteadyClock::now()) std::this_thread::sleep_until(due);
+      }
+      schedule.finish(sim, config.first_drone_id);
+      const auto& c = link.counters();
+      const std::string text = "at " + fixed(rate, rate < 10 ? 1 : 0) +
+                               "x real time (states sent " + std::to_string(c.states_sent) +
+                               ", frames sent " + std::to_string(c.frames_sent) +
+                               ", commands applied " + std::to_string(c.commands_applied) +
+                               ", deadman holds " + std::to_string(c.holds) +
+                               ", deadman landings " + std::to_string(c.deadman_landings) + ")";
+      rc = report_serve(a, world, sim, text);
+    }
+    participant.reset();
+    return rc;
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << option_error(e.what()) << "\n";
     return kExitUsage;
@@ -525,10 +637,16 @@ void add_commands(CLI::App& app, int* exit_code) {
   auto serve_args = std::make_shared<ServeArgs>();
   CLI::App* serve = sim->add_subcommand(
       "serve",
-      "Run the simulator as a DDS participant in lockstep: publishes tofpilot/state and "
-      "tofpilot/depth, applies tofpilot/command, and waits for each frame's answer from "
-      "`tofpilot avoid --lockstep`, so the flight is the same at any speed (and the same as "
-      "`sim run`). All traffic stays on 127.0.0.1 unless --network lan is given.");
+      "Run the simulator as a DDS participant: publishes tofpilot/state, tofpilot/depth, "
+      "tofpilot/truth (ground truth) and tofpilot/clock (simulation time), applies "
+      "tofpilot/command with the Crazyflie's watchdog.\n"
+      "Default lockstep: waits for each frame's answer from `tofpilot avoid --lockstep`, so the "
+      "flight is the same at any speed (and the same as `sim run`).\n"
+      "--realtime / --rate X: runs on its own clock at X times real time and applies commands as "
+      "they arrive (`tofpilot avoid` without --lockstep), with the bridge's deadman: no "
+      "setpoint for --hold-after s holds a drone in place, --land-after s lands it.\n"
+      "Ctrl-C ends the run and prints the summary. All traffic stays on 127.0.0.1 unless "
+      "--network lan is given.");
   serve->add_option("--world", serve_args->world, "World name or YAML file")->required();
   serve->add_option("--drones", serve_args->drones, "Number of drones (one per world spawn)")
       ->check(CLI::Range(1, 1000))
@@ -552,6 +670,22 @@ void add_commands(CLI::App& app, int* exit_code) {
       ->add_option("--wait-peer", serve_args->wait_peer_s,
                    "Seconds to wait for the avoidance participant")
       ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  CLI::Option* realtime =
+      serve->add_flag("--realtime", serve_args->realtime, "Run paced at real time (= --rate 1)");
+  serve->add_option("--rate", serve_args->rate, "Run paced at this many times real time")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->excludes(realtime);
+  serve
+      ->add_option("--hold-after", serve_args->hold_after_s,
+                   "Paced: hold a drone in place after this many s without a setpoint (0 = "
+                   "never; the drone's watchdog then cuts its motors after 2 s)")
+      ->check(CLI::Range(0.0, 0.45))
+      ->capture_default_str();
+  serve
+      ->add_option("--land-after", serve_args->land_after_s,
+                   "Paced: land a held drone after this many s without a setpoint (0 = never)")
+      ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
   serve->add_flag("--json", serve_args->json, "One JSON object per drone on stdout");
   serve->add_option("--plot", serve_args->plot, "Write an SVG floor plan with the trajectories");

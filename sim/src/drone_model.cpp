@@ -269,19 +269,45 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
   truth_.roll_rad = -std::atan2(a_body.y, kGravityMps2);
 }
 
-void DroneModel::fill_state(idl::DroneState* out) noexcept {
+namespace {
+
+idl::FlightMode flight_mode_of(DronePhase phase) noexcept {
   using idl::FlightMode;
-  FlightMode mode = FlightMode::kFlying;
-  switch (phase_) {
-    case DronePhase::kLanded: mode = FlightMode::kLanded; break;
-    case DronePhase::kTakingOff: mode = FlightMode::kTakingOff; break;
+  switch (phase) {
+    case DronePhase::kLanded: return FlightMode::kLanded;
+    case DronePhase::kTakingOff: return FlightMode::kTakingOff;
     case DronePhase::kHovering:
-    case DronePhase::kFlying: mode = FlightMode::kFlying; break;
+    case DronePhase::kFlying: return FlightMode::kFlying;
     case DronePhase::kLanding:
-    case DronePhase::kFalling: mode = FlightMode::kLanding; break;
-    case DronePhase::kCrashed: mode = FlightMode::kCrashed; break;
+    case DronePhase::kFalling: return FlightMode::kLanding;
+    case DronePhase::kCrashed: return FlightMode::kCrashed;
   }
-  out->flight_mode = mode;
+  return FlightMode::kFlying;
+}
+
+}  // namespace
+
+void DroneModel::fill_truth(idl::DroneState* out) const noexcept {
+  out->flight_mode = flight_mode_of(phase_);
+  const double volts = battery_v();
+  out->battery_state =
+      volts < p_.low_voltage_v ? idl::BatteryState::kLowPower : idl::BatteryState::kOnBattery;
+  const Vec2 v_body = rotate(truth_.velocity_mps, -truth_.yaw_rad);
+  out->position_m = {static_cast<float>(truth_.position.x), static_cast<float>(truth_.position.y),
+                     static_cast<float>(truth_.position.z - floor_z_m_)};
+  out->velocity_mps = {static_cast<float>(truth_.velocity_mps.x),
+                       static_cast<float>(truth_.velocity_mps.y),
+                       static_cast<float>(truth_.vz_mps)};
+  out->body_velocity_mps = {static_cast<float>(v_body.x), static_cast<float>(v_body.y),
+                            static_cast<float>(truth_.vz_mps)};
+  out->roll_deg = static_cast<float>(rad_to_deg(truth_.roll_rad));
+  out->pitch_deg = static_cast<float>(rad_to_deg(truth_.pitch_rad));
+  out->yaw_deg = static_cast<float>(rad_to_deg(truth_.yaw_rad));
+  out->battery_v = static_cast<float>(volts);
+}
+
+void DroneModel::fill_state(idl::DroneState* out) noexcept {
+  out->flight_mode = flight_mode_of(phase_);
   const double volts = battery_v();
   out->battery_state =
       volts < p_.low_voltage_v ? idl::BatteryState::kLowPower : idl::BatteryState::kOnBattery;

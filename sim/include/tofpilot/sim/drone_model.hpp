@@ -116,6 +116,9 @@ class DroneModel {
   [[nodiscard]] Vec2 estimate_error() const noexcept { return estimate_error_; }
   /// Fills the drone's own report (estimate, not truth); seq and stamp are the caller's.
   void fill_state(idl::DroneState* out) noexcept;
+  /// Fills the true pose, velocity and attitude (the simulator's ground-truth topic) in the
+  /// same message type; draws no random numbers, so publishing it leaves a run unchanged.
+  void fill_truth(idl::DroneState* out) const noexcept;
   /// Throws std::invalid_argument naming the field for an impossible parameter set.
   static void validate(const DroneParams& params);
   /// The hover setpoint being tracked, in world terms (for tests).
