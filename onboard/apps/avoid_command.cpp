@@ -2,6 +2,7 @@
 // `tofpilot avoid`: one avoidance core per drone behind DDS.
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -17,6 +18,12 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_avoid_signal(int) { g_stop = true; }
+
+std::string sender_hex(std::uint32_t sender) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%08x", sender);
+  return buf;
+}
 
 struct AvoidArgs {
   std::string drones = "all";
@@ -72,7 +79,8 @@ int run_avoid(const AvoidArgs& a) {
   try {
     AvoidParticipant participant(options, &std::cerr);
     std::cerr << "tofpilot avoid: " << a.dds << ", domain " << a.domain << ", " << a.network
-              << ", drones " << a.drones << (a.lockstep ? ", lockstep acks" : "") << "\n";
+              << ", drones " << a.drones << (a.lockstep ? ", lockstep acks" : "") << ", sender "
+              << sender_hex(participant.service().config().sender) << "\n";
     participant.run(g_stop);
     std::cerr << "tofpilot avoid: stopped after " << participant.frames_handled()
               << " depth frames\n";

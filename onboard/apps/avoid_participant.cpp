@@ -1,10 +1,22 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "avoid_participant.hpp"
 
+#include <random>
+
 namespace tofpilot::onboard::cli {
 
+namespace {
+
+service::AvoidServiceConfig with_random_sender(service::AvoidServiceConfig config) {
+  std::random_device entropy;
+  while (config.sender == 0) config.sender = entropy();
+  return config;
+}
+
+}  // namespace
+
 AvoidParticipant::AvoidParticipant(const AvoidParticipantOptions& options, std::ostream* log)
-    : options_(options), log_(log), service_(options.service) {
+    : options_(options), log_(log), service_(with_random_sender(options.service)) {
   participant_ = dds::Participant::create(options_.dds);
   depth_ = participant_->create_reader<idl::DepthFrame>();
   state_ = participant_->create_reader<idl::DroneState>();
@@ -37,7 +49,7 @@ std::size_t AvoidParticipant::spin_once(std::chrono::milliseconds timeout) {
     if (wanted(s.drone_id)) service_.on_state(s, &out_);
   }
   for (const auto& c : commands_in_) {
-    if (wanted(c.drone_id)) service_.on_command(c);
+    if (wanted(c.drone_id)) service_.on_command(c, &out_);
   }
   for (const auto& f : frames_in_) {
     if (wanted(f.drone_id)) service_.on_depth(f, &out_);

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "avoid_service.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace tofpilot::onboard::service {
 
@@ -38,6 +40,11 @@ AvoidService::Drone& AvoidService::drone(std::uint16_t id) {
   return *it->second;
 }
 
+bool AvoidService::standing_by(std::uint16_t drone_id) const noexcept {
+  const auto it = drones_.find(drone_id);
+  return it != drones_.end() && it->second->standby;
+}
+
 const AvoidService::DroneStats* AvoidService::stats(std::uint16_t drone_id) const noexcept {
   const auto it = drones_.find(drone_id);
   return it == drones_.end() ? nullptr : &it->second->stats;
@@ -49,6 +56,7 @@ idl::Command AvoidService::command(Drone& d, std::uint16_t id, idl::CommandMode 
   c.drone_id = id;
   c.mode = mode;
   c.source_id = config_.source_id;
+  c.sender = config_.sender;
   c.seq = ++d.seq;
   c.stamp_ns = now_ns;  // the drone's clock: lockstep transports match on it
   return c;
@@ -59,7 +67,8 @@ void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
   const bool was_flying = d.flying;
   d.flying = state.flight_mode == idl::FlightMode::kFlying;
   d.battery_v = state.battery_v;
-  if (config_.auto_takeoff && !d.takeoff_sent && state.flight_mode == idl::FlightMode::kLanded) {
+  if (config_.auto_takeoff && !d.takeoff_sent && !d.standby &&
+      state.flight_mode == idl::FlightMode::kLanded) {
     idl::Command c = command(d, state.drone_id, idl::CommandMode::kTakeOff, state.stamp_ns);
     c.z_m = config_.params.default_height_m;
     out->commands.push_back(c);
@@ -70,7 +79,7 @@ void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
     d.last_frame_ns = state.stamp_ns;
     d.hold_z_m = state.position_m[2];
   }
-  if (!d.flying || d.silenced || d.landing_sent) return;
+  if (!d.flying || d.silenced || d.landing_sent || d.standby) return;
   if (state.stamp_ns > d.last_frame_ns && state.stamp_ns - d.last_frame_ns > frame_timeout_ns_) {
     // Frames stopped: stop and hold rather than replay a stale velocity; keep the commander
     // fed so the drone hovers instead of tripping its watchdog.
@@ -89,6 +98,25 @@ void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
 
 void AvoidService::on_depth(const idl::DepthFrame& frame, AvoidOutput* out) {
   Drone& d = drone(frame.drone_id);
+  if (d.standby && frame.drone_stamp_ns > d.foreign_last_ns &&
+      frame.drone_stamp_ns - d.foreign_last_ns > frame_timeout_ns_) {
+    d.standby = false;
+    d.foreign_reported = false;
+    ++d.stats.takeovers;
+    out->warnings.push_back("drone " + std::to_string(frame.drone_id) +
+                            ": the other avoidance participant went silent: taking over");
+  }
+  if (!d.standby) {
+    on_depth_active(d, frame, out);
+    return;
+  }
+  // Standing by: the core follows the frames (so a takeover starts from its current state),
+  // but nothing is sent.
+  AvoidOutput discard;
+  on_depth_active(d, frame, &discard);
+}
+
+void AvoidService::on_depth_active(Drone& d, const idl::DepthFrame& frame, AvoidOutput* out) {
   // The same frame again (a retransmission: the answer may have been lost): answer it again,
   // never decide twice (the core's history would advance).
   if (d.seen_frame && frame.seq == d.last_frame_seq &&
@@ -173,9 +201,31 @@ void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
   out->decisions.push_back(m);
 }
 
-void AvoidService::on_command(const idl::Command& command) {
-  if (command.source_id == config_.source_id) return;  // our own, echoed by the topic
+void AvoidService::on_command(const idl::Command& command, AvoidOutput* out) {
   Drone& d = drone(command.drone_id);
+  if (command.source_id == config_.source_id) {
+    if (command.sender == config_.sender) return;  // our own, echoed by the topic
+    // Another avoidance participant commands this drone: one of us stands by.
+    const std::string who = "drone " + std::to_string(command.drone_id) + ": ";
+    char sender[16];
+    std::snprintf(sender, sizeof sender, "%08x", command.sender);
+    d.foreign_sender = command.sender;
+    d.foreign_last_ns = std::max(d.foreign_last_ns, command.stamp_ns);
+    const bool they_lead =
+        command.seq > d.seq || (command.seq == d.seq && command.sender < config_.sender);
+    if (!d.standby && they_lead) {
+      d.standby = true;
+      d.foreign_reported = true;
+      ++d.stats.standby_episodes;
+      out->warnings.push_back(who + "another avoidance participant (sender " + sender +
+                              ") commands it: standing by, taking over if it goes silent");
+    } else if (!d.standby && !d.foreign_reported) {
+      d.foreign_reported = true;
+      out->warnings.push_back(who + "another avoidance participant (sender " + sender +
+                              ") tried to command it: it stands by, this one keeps flying");
+    }
+    return;
+  }
   switch (command.mode) {
     case idl::CommandMode::kTakeOff:
       // A new flight: the core starts as right after take-off.

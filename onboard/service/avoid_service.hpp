@@ -28,6 +28,9 @@ struct AvoidServiceConfig {
   /// No depth frame for this many frame periods while flying: stop-and-hold and a warning.
   double frame_timeout_periods = 3.0;
   std::uint16_t source_id = 1;  ///< Command.source_id of what this service sends
+  /// Command.sender of what this service sends: random per process, so that two avoidance
+  /// participants commanding one drone see each other (0 in single-process use).
+  std::uint32_t sender = 0;
   /// Answer every depth frame with exactly one command stamped with the frame's time: the
   /// decision, a land, or an idle (no-op) when there is nothing to say. A lockstep transport
   /// waits for these; a radio link drops the idles.
@@ -61,14 +64,23 @@ class AvoidService {
   /// Commands from others (the ground station, source 0): take-off starts a fresh flight;
   /// land and emergency stop silence this service for that drone until the next take-off
   /// (velocity setpoints would override a landing). Own commands are ignored.
-  void on_command(const idl::Command& command);
+  /// A command of our source from another sender is a second avoidance participant for the
+  /// same drone. Exactly one keeps commanding: the one that has sent more commands to that
+  /// drone (the lower sender id on a tie); the other reports it and stands by: it keeps its
+  /// core current but sends nothing, and takes over when the other has been silent for
+  /// frame_timeout_periods.
+  void on_command(const idl::Command& command, AvoidOutput* out);
+  /// True while another avoidance participant commands that drone and this one stands by.
+  [[nodiscard]] bool standing_by(std::uint16_t drone_id) const noexcept;
 
   /// Per-drone counters, for summaries and tests.
   struct DroneStats {
     std::uint64_t frames = 0;  ///< frames the core decided on
     std::uint64_t branch_frames[kBranchCount]{};
     std::uint64_t dead_end_frames = 0;
-    std::uint64_t frame_timeouts = 0;  ///< stop-and-hold episodes
+    std::uint64_t frame_timeouts = 0;    ///< stop-and-hold episodes
+    std::uint64_t standby_episodes = 0;  ///< times this service stood by for another one
+    std::uint64_t takeovers = 0;         ///< times it took over from a silent one
   };
   [[nodiscard]] const DroneStats* stats(std::uint16_t drone_id) const noexcept;
   [[nodiscard]] const AvoidServiceConfig& config() const noexcept { return config_; }
@@ -92,10 +104,15 @@ class AvoidService {
     std::vector<idl::Command> last_answer;  // what the last frame got (resent for a repeat)
     std::uint32_t seq = 0;
     std::uint32_t decision_seq = 0;
+    bool standby = false;  // another avoidance participant commands this drone
+    std::uint32_t foreign_sender = 0;
+    std::uint64_t foreign_last_ns = 0;  // drone clock of its last command
+    bool foreign_reported = false;
     DroneStats stats;
   };
   Drone& drone(std::uint16_t id);
   void decide(const idl::DepthFrame& frame, AvoidOutput* out);
+  void on_depth_active(Drone& d, const idl::DepthFrame& frame, AvoidOutput* out);
   idl::Command command(Drone& d, std::uint16_t id, idl::CommandMode mode, std::uint64_t now_ns);
 
   AvoidServiceConfig config_;

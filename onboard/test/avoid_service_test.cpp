@@ -167,13 +167,13 @@ TEST(AvoidService, GroundLandAndStopSilenceItUntilTheNextTakeOff) {
     service.on_state(state(4, FlightMode::kFlying, 0), &out);
     service.on_depth(frame(4, kFramePeriodNs, 1900), &out);
     ASSERT_EQ(out.commands.size(), 1u);
-    service.on_command(ground(4, stop));
+    service.on_command(ground(4, stop), &out);
     out.clear();
     service.on_depth(frame(4, 2 * kFramePeriodNs, 1900), &out);
     service.on_state(state(4, FlightMode::kFlying, 20 * kFramePeriodNs), &out);  // no hold either
     EXPECT_TRUE(out.commands.empty()) << "a velocity setpoint would override the ground's stop";
     // A ground take-off starts a fresh flight.
-    service.on_command(ground(4, CommandMode::kTakeOff));
+    service.on_command(ground(4, CommandMode::kTakeOff), &out);
     out.clear();
     service.on_depth(frame(4, 21 * kFramePeriodNs, 1900), &out);
     EXPECT_EQ(out.commands.size(), 1u);
@@ -186,7 +186,7 @@ TEST(AvoidService, OwnCommandsAreIgnored) {
   service.on_state(state(5, FlightMode::kFlying, 0), &out);
   idl::Command own = ground(5, CommandMode::kLand);
   own.source_id = 1;  // ours, echoed back by the command topic
-  service.on_command(own);
+  service.on_command(own, &out);
   service.on_depth(frame(5, kFramePeriodNs, 1900), &out);
   EXPECT_EQ(out.commands.size(), 1u);
 }
@@ -213,7 +213,7 @@ TEST(AvoidService, TakeOffResetsTheCore) {
   }
   ASSERT_EQ(out.commands.size(), 1u);
   EXPECT_GT(out.commands[0].z_m, AvoidanceParams{}.default_height_m + 0.05f);
-  service.on_command(ground(6, CommandMode::kTakeOff));
+  service.on_command(ground(6, CommandMode::kTakeOff), &out);
   out.clear();
   service.on_depth(frame(6, 20 * kFramePeriodNs, 1900), &out);
   ASSERT_EQ(out.commands.size(), 1u);
@@ -274,6 +274,96 @@ TEST(AvoidService, ARepeatedFrameGetsTheSameAnswerWithoutDecidingTwice) {
   EXPECT_EQ(again.commands[0], first.commands[0]);
   EXPECT_TRUE(again.decisions.empty());
   EXPECT_EQ(service.stats(10)->frames, 1u);  // decided once
+}
+
+AvoidServiceConfig with_sender(std::uint32_t sender) {
+  AvoidServiceConfig config;
+  config.sender = sender;
+  return config;
+}
+
+TEST(AvoidService, ASecondParticipantForTheSameDroneStandsByAndTakesOverWhenTheFirstGoesSilent) {
+  AvoidService first(with_sender(0x200));
+  AvoidService second(with_sender(0x100));  // a lower sender id does not outrank history
+  AvoidOutput out1;
+  AvoidOutput out2;
+  first.on_state(state(9, FlightMode::kFlying, 0), &out1);
+  second.on_state(state(9, FlightMode::kFlying, 0), &out2);
+  std::vector<idl::Command> from_first;
+  for (std::uint64_t k = 1; k <= 5; ++k) {
+    out1.clear();
+    first.on_depth(frame(9, k * kFramePeriodNs, 1900), &out1);
+    ASSERT_EQ(out1.commands.size(), 1u);
+    EXPECT_EQ(out1.commands[0].sender, 0x200u);
+    from_first.push_back(out1.commands[0]);
+  }
+  // The second one starts and hears the first before it has said anything itself.
+  out2.clear();
+  second.on_command(from_first.back(), &out2);
+  ASSERT_EQ(out2.warnings.size(), 1u);
+  EXPECT_NE(out2.warnings[0].find("standing by"), std::string::npos) << out2.warnings[0];
+  EXPECT_NE(out2.warnings[0].find("00000200"), std::string::npos) << out2.warnings[0];
+  EXPECT_TRUE(second.standing_by(9));
+  for (std::uint64_t k = 6; k <= 8; ++k) {
+    out1.clear();
+    out2.clear();
+    first.on_depth(frame(9, k * kFramePeriodNs, 1900), &out1);
+    second.on_depth(frame(9, k * kFramePeriodNs, 1900), &out2);
+    second.on_state(state(9, FlightMode::kFlying, k * kFramePeriodNs + 1), &out2);
+    ASSERT_EQ(out1.commands.size(), 1u);
+    EXPECT_TRUE(out2.commands.empty()) << "two controllers would fight";
+    EXPECT_TRUE(out2.decisions.empty());
+    second.on_command(out1.commands[0], &out2);
+    EXPECT_TRUE(out2.warnings.empty()) << "reported once, not per command";
+  }
+  // The first dies after frame 8: three periods later the second takes over.
+  out2.clear();
+  second.on_depth(frame(9, 10 * kFramePeriodNs, 1900), &out2);
+  EXPECT_TRUE(out2.commands.empty()) << "2 periods of silence are not yet a loss";
+  out2.clear();
+  second.on_depth(frame(9, 12 * kFramePeriodNs, 1900), &out2);
+  ASSERT_EQ(out2.commands.size(), 1u);
+  EXPECT_EQ(out2.commands[0].mode, CommandMode::kVelocity);
+  EXPECT_GT(out2.commands[0].vx_mps, 0.0f);
+  ASSERT_EQ(out2.warnings.size(), 1u);
+  EXPECT_NE(out2.warnings[0].find("taking over"), std::string::npos);
+  EXPECT_FALSE(second.standing_by(9));
+  EXPECT_EQ(second.stats(9)->standby_episodes, 1u);
+  EXPECT_EQ(second.stats(9)->takeovers, 1u);
+  // The restarted first one (fresh history) now stands by for the second.
+  AvoidService restarted(with_sender(0x200));
+  AvoidOutput out3;
+  restarted.on_command(out2.commands[0], &out3);
+  EXPECT_TRUE(restarted.standing_by(9));
+}
+
+TEST(AvoidService, TwoParticipantsStartingTogetherAgreeOnOneByTheLowerSenderId) {
+  AvoidService a(with_sender(0x10));
+  AvoidService b(with_sender(0x20));
+  AvoidOutput out_a;
+  AvoidOutput out_b;
+  a.on_state(state(2, FlightMode::kFlying, 0), &out_a);
+  b.on_state(state(2, FlightMode::kFlying, 0), &out_b);
+  a.on_depth(frame(2, kFramePeriodNs, 1900), &out_a);
+  b.on_depth(frame(2, kFramePeriodNs, 1900), &out_b);
+  ASSERT_EQ(out_a.commands.size(), 1u);
+  ASSERT_EQ(out_b.commands.size(), 1u);
+  const idl::Command ca = out_a.commands[0];
+  const idl::Command cb = out_b.commands[0];
+  out_a.clear();
+  out_b.clear();
+  a.on_command(cb, &out_a);
+  b.on_command(ca, &out_b);
+  EXPECT_FALSE(a.standing_by(2));
+  EXPECT_TRUE(b.standing_by(2));
+  ASSERT_EQ(out_a.warnings.size(), 1u);
+  EXPECT_NE(out_a.warnings[0].find("keeps flying"), std::string::npos);
+  out_a.clear();
+  out_b.clear();
+  a.on_depth(frame(2, 2 * kFramePeriodNs, 1900), &out_a);
+  b.on_depth(frame(2, 2 * kFramePeriodNs, 1900), &out_b);
+  EXPECT_EQ(out_a.commands.size(), 1u);
+  EXPECT_TRUE(out_b.commands.empty());
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // own from its apps/ directory.
 #include <CLI/CLI.hpp>
 
+#include "../../ground/apps/commands.hpp"
 #include "../../idl/dds/apps/commands.hpp"
 #include "../../onboard/apps/commands.hpp"
 #include "../../sim/apps/commands.hpp"
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   tofpilot::dds::cli::add_commands(app, &exit_code);
   tofpilot::dds::cli::add_bench_commands(app, &exit_code);
   tofpilot::sim::cli::add_commands(app, &exit_code);
+  tofpilot::ground::cli::add_ground_command(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

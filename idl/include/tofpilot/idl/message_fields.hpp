@@ -34,6 +34,7 @@
   FIELD(std::uint16_t, drone_id)                    \
   ENUM(CommandMode, mode)                           \
   FIELD(std::uint16_t, source_id)                   \
+  FIELD(std::uint32_t, sender)                      \
   FIELD(std::uint32_t, seq)                         \
   FIELD(std::uint64_t, stamp_ns)                    \
   FIELD(float, vx_mps)                              \

@@ -1,0 +1,18 @@
+# SPDX-License-Identifier: Apache-2.0
+# tofpilot::ground — the ground station (monitor and commands); `tofpilot ground` in apps/.
+add_library(tofpilot_ground STATIC src/station.cpp)
+add_library(tofpilot::ground ALIAS tofpilot_ground)
+target_include_directories(tofpilot_ground PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl)
+tofpilot_warnings(tofpilot_ground)
+
+add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp)
+add_library(tofpilot::ground_cli ALIAS tofpilot_ground_cli)
+target_include_directories(tofpilot_ground_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+target_link_libraries(tofpilot_ground_cli PUBLIC tofpilot::ground CLI11::CLI11
+                      PRIVATE nlohmann_json::nlohmann_json)
+tofpilot_warnings(tofpilot_ground_cli)
+
+if(TOFPILOT_BUILD_TESTING)
+  add_subdirectory(test)
+endif()

@@ -1,0 +1,11 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace tofpilot::ground::cli {
+
+/// `tofpilot ground monitor|takeoff|land|estop`.
+void add_ground_command(CLI::App& app, int* exit_code);
+
+}  // namespace tofpilot::ground::cli

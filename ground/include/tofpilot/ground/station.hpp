@@ -1,0 +1,102 @@
+// SPDX-License-Identifier: Apache-2.0
+// tofpilot::ground — the ground station: watches every drone on the topics (state, truth, depth,
+// decision, command, link, clock), judges each link's health, and commands take-off, land and
+// emergency stop. It knows the drones only through the topics, so a simulated drone, an
+// emulated one behind the bridge and a real one look the same.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "tofpilot/dds/participant.hpp"
+#include "tofpilot/idl/messages.hpp"
+
+namespace tofpilot::ground {
+
+struct StationConfig {
+  dds::ParticipantConfig dds{};
+  std::set<std::uint16_t> drones;  ///< empty: every drone seen
+  double rate_window_s = 2.0;      ///< topic rates are counted over this window
+  double stale_after_s = 0.5;      ///< no state for this long: link "stale"
+  double lost_after_s = 2.0;       ///< no state for this long: link "lost"
+};
+
+/// How the ground sees one drone's link, judged from the age of its last state.
+enum class LinkHealth : std::uint8_t { kOk, kStale, kLost };
+[[nodiscard]] std::string_view to_string(LinkHealth h) noexcept;  ///< "ok" / "stale" / "lost"
+
+/// A topic's traffic for one drone, as received here.
+struct TopicTraffic {
+  double rate_hz = 0.0;  ///< samples per second over the rate window
+  double age_s = -1.0;   ///< since the last sample; -1 = never received
+  std::uint64_t count = 0;
+};
+
+struct DroneView {
+  std::uint16_t drone_id = 0;
+  std::optional<idl::DroneState> state;  ///< latest estimate
+  std::optional<idl::DroneState> truth;  ///< latest simulator ground truth (simulation only)
+  std::optional<idl::AvoidanceDecision> decision;
+  std::optional<idl::Command> command;  ///< latest command from any source
+  std::optional<idl::LinkStatus> link;  ///< from the bridge, if one publishes it
+  TopicTraffic depth, state_traffic, command_traffic, decision_traffic;
+  LinkHealth health = LinkHealth::kLost;
+  /// Distinct avoidance participants (Command.sender of source 1) heard within the rate window:
+  /// more than one means two controllers for one drone.
+  int avoid_senders = 0;
+  std::vector<std::string> alerts;
+};
+
+struct StationView {
+  double uptime_s = 0.0;
+  std::optional<idl::SimClock> clock;
+  double clock_age_s = -1.0;
+  std::vector<DroneView> drones;  ///< by drone id
+  std::vector<std::string> alerts;
+};
+
+/// What a ground command achieved for one drone.
+struct CommandOutcome {
+  std::uint16_t drone_id = 0;
+  bool confirmed = false;   ///< a state showing the command's effect arrived in time
+  double latency_ms = 0.0;  ///< from sending to that state (the round trip through the drone)
+  std::string detail;       ///< "landing", "already landed", "no state within 3.0 s", ...
+};
+
+class GroundStation {
+ public:
+  /// @throws dds::DdsError when the participant or an endpoint cannot be created.
+  explicit GroundStation(const StationConfig& config);
+  ~GroundStation();
+  GroundStation(const GroundStation&) = delete;
+  GroundStation& operator=(const GroundStation&) = delete;
+
+  /// A consistent snapshot, judged at the time of the call.
+  [[nodiscard]] StationView view() const;
+  /// Drones heard so far (state or truth), by id.
+  [[nodiscard]] std::vector<std::uint16_t> drones() const;
+  /// Waits until a drone has been heard or `timeout` passes; waits for the listed ones if any.
+  bool wait_for_drones(const std::set<std::uint16_t>& wanted, std::chrono::milliseconds timeout);
+  /// Waits until the command topic has a reader (someone to obey); false on timeout.
+  bool wait_for_command_reader(std::chrono::milliseconds timeout);
+
+  /// Sends `mode` (source 0, the ground) to every drone in `targets` at once, then waits up to
+  /// `timeout` for each drone's state to show the effect: take-off -> taking off or flying;
+  /// land -> landing or landed; emergency stop -> anything but flying or taking off.
+  std::vector<CommandOutcome> command(const std::vector<std::uint16_t>& targets,
+                                      idl::CommandMode mode, float height_m,
+                                      std::chrono::milliseconds timeout);
+  [[nodiscard]] std::uint32_t sender() const noexcept { return sender_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::uint32_t sender_ = 0;
+};
+
+}  // namespace tofpilot::ground

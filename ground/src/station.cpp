@@ -1,0 +1,388 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "tofpilot/ground/station.hpp"
+
+#include <algorithm>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <random>
+#include <thread>
+
+namespace tofpilot::ground {
+
+using Clock = std::chrono::steady_clock;
+
+std::string_view to_string(LinkHealth h) noexcept {
+  switch (h) {
+    case LinkHealth::kOk: return "ok";
+    case LinkHealth::kStale: return "stale";
+    case LinkHealth::kLost: return "lost";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr std::uint16_t kGroundSource = 0;
+constexpr std::uint16_t kAvoidSource = 1;
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f s", s);
+  return buf;
+}
+
+double since(Clock::time_point then, Clock::time_point now) {
+  return std::chrono::duration<double>(now - then).count();
+}
+
+/// Receive times of one topic for one drone, trimmed to the rate window.
+struct Arrivals {
+  std::deque<Clock::time_point> times;
+  std::uint64_t count = 0;
+  void add(Clock::time_point t, double window_s) {
+    times.push_back(t);
+    ++count;
+    trim(t, window_s);
+  }
+  void trim(Clock::time_point now, double window_s) {
+    while (!times.empty() && since(times.front(), now) > window_s) times.pop_front();
+  }
+  [[nodiscard]] TopicTraffic traffic(Clock::time_point now, double window_s,
+                                     double uptime_s) const {
+    TopicTraffic t;
+    t.count = count;
+    if (!times.empty()) t.age_s = since(times.back(), now);
+    std::size_t n = 0;
+    for (const auto& x : times) n += since(x, now) <= window_s ? 1u : 0u;
+    const double span = std::min(window_s, std::max(uptime_s, 1e-3));
+    t.rate_hz = static_cast<double>(n) / span;
+    if (count > 0 && t.age_s < 0.0) t.age_s = 0.0;
+    return t;
+  }
+};
+
+bool is_up(idl::FlightMode m) noexcept {
+  return m == idl::FlightMode::kFlying || m == idl::FlightMode::kTakingOff;
+}
+
+}  // namespace
+
+struct GroundStation::Impl {
+  StationConfig config;
+  Clock::time_point start = Clock::now();
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<idl::DroneState>> state_reader, truth_reader;
+  std::unique_ptr<dds::Reader<idl::DepthFrame>> depth_reader;
+  std::unique_ptr<dds::Reader<idl::AvoidanceDecision>> decision_reader;
+  std::unique_ptr<dds::Reader<idl::Command>> command_reader;
+  std::unique_ptr<dds::Reader<idl::LinkStatus>> link_reader;
+  std::unique_ptr<dds::Reader<idl::SimClock>> clock_reader;
+  std::unique_ptr<dds::Writer<idl::Command>> command_writer;
+
+  struct Record {
+    std::optional<idl::DroneState> state, truth;
+    std::optional<idl::AvoidanceDecision> decision;
+    std::optional<idl::Command> command;
+    std::optional<idl::LinkStatus> link;
+    Arrivals depth, states, commands, decisions;
+    std::optional<Clock::time_point> last_heard;
+    std::map<std::uint32_t, Clock::time_point> avoid_senders;
+  };
+  mutable std::mutex mutex;
+  std::condition_variable state_changed;
+  std::map<std::uint16_t, Record> drones;
+  std::optional<idl::SimClock> clock;
+  Clock::time_point clock_time{};
+  std::uint32_t seq = 0;
+
+  bool wanted(std::uint16_t id) const {
+    return config.drones.empty() || config.drones.count(id) != 0;
+  }
+};
+
+GroundStation::GroundStation(const StationConfig& config) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.config = config;
+  std::random_device entropy;
+  while (sender_ == 0) sender_ = entropy();
+  m.participant = dds::Participant::create(config.dds);
+  const double window = config.rate_window_s;
+  m.state_reader = m.participant->create_reader<idl::DroneState>();
+  m.state_reader->on_sample([&m, window](const idl::DroneState& s) {
+    if (!m.wanted(s.drone_id)) return;
+    {
+      const std::lock_guard<std::mutex> lock(m.mutex);
+      auto& r = m.drones[s.drone_id];
+      const auto now = Clock::now();
+      r.state = s;
+      r.states.add(now, window);
+      r.last_heard = now;
+    }
+    m.state_changed.notify_all();
+  });
+  dds::ReaderOptions truth_options;
+  truth_options.topic = "tofpilot/truth";
+  m.truth_reader = m.participant->create_reader<idl::DroneState>(truth_options);
+  m.truth_reader->on_sample([&m](const idl::DroneState& s) {
+    if (!m.wanted(s.drone_id)) return;
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    m.drones[s.drone_id].truth = s;
+  });
+  m.depth_reader = m.participant->create_reader<idl::DepthFrame>();
+  m.depth_reader->on_sample([&m, window](const idl::DepthFrame& f) {
+    if (!m.wanted(f.drone_id)) return;
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    m.drones[f.drone_id].depth.add(Clock::now(), window);
+  });
+  m.decision_reader = m.participant->create_reader<idl::AvoidanceDecision>();
+  m.decision_reader->on_sample([&m, window](const idl::AvoidanceDecision& d) {
+    if (!m.wanted(d.drone_id)) return;
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    auto& r = m.drones[d.drone_id];
+    r.decision = d;
+    r.decisions.add(Clock::now(), window);
+  });
+  m.command_reader = m.participant->create_reader<idl::Command>();
+  m.command_reader->on_sample([&m, window](const idl::Command& c) {
+    if (!m.wanted(c.drone_id)) return;
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    auto& r = m.drones[c.drone_id];
+    const auto now = Clock::now();
+    r.command = c;
+    r.commands.add(now, window);
+    if (c.source_id == kAvoidSource) r.avoid_senders[c.sender] = now;
+  });
+  m.link_reader = m.participant->create_reader<idl::LinkStatus>();
+  m.link_reader->on_sample([&m](const idl::LinkStatus& l) {
+    if (!m.wanted(l.drone_id)) return;
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    m.drones[l.drone_id].link = l;
+  });
+  m.clock_reader = m.participant->create_reader<idl::SimClock>();
+  m.clock_reader->on_sample([&m](const idl::SimClock& c) {
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    m.clock = c;
+    m.clock_time = Clock::now();
+  });
+  m.command_writer = m.participant->create_writer<idl::Command>();
+}
+
+GroundStation::~GroundStation() {
+  Impl& m = *impl_;
+  // Listeners first (they use the records), then endpoints, then the participant.
+  m.state_reader.reset();
+  m.truth_reader.reset();
+  m.depth_reader.reset();
+  m.decision_reader.reset();
+  m.command_reader.reset();
+  m.link_reader.reset();
+  m.clock_reader.reset();
+  m.command_writer.reset();
+  m.participant.reset();
+}
+
+StationView GroundStation::view() const {
+  const Impl& m = *impl_;
+  const std::lock_guard<std::mutex> lock(m.mutex);
+  const auto now = Clock::now();
+  const double window = m.config.rate_window_s;
+  StationView v;
+  v.uptime_s = since(m.start, now);
+  if (m.clock) {
+    v.clock = m.clock;
+    v.clock_age_s = since(m.clock_time, now);
+    if (m.clock->pacing == idl::ClockPacing::kFinished) {
+      v.alerts.push_back("simulation finished at " +
+                         seconds_text(static_cast<double>(m.clock->sim_time_ns) * 1e-9));
+    } else if (v.clock_age_s > m.config.lost_after_s) {
+      v.alerts.push_back("simulator clock silent for " + seconds_text(v.clock_age_s) +
+                         " (simulator gone?)");
+    }
+  }
+  for (const auto& [id, r] : m.drones) {
+    DroneView d;
+    d.drone_id = id;
+    d.state = r.state;
+    d.truth = r.truth;
+    d.decision = r.decision;
+    d.command = r.command;
+    d.link = r.link;
+    d.depth = r.depth.traffic(now, window, v.uptime_s);
+    d.state_traffic = r.states.traffic(now, window, v.uptime_s);
+    d.command_traffic = r.commands.traffic(now, window, v.uptime_s);
+    d.decision_traffic = r.decisions.traffic(now, window, v.uptime_s);
+    for (const auto& [sender, heard] : r.avoid_senders) {
+      d.avoid_senders += since(heard, now) <= window ? 1 : 0;
+    }
+    const double state_age = d.state_traffic.age_s;
+    d.health = state_age < 0.0 || state_age > m.config.lost_after_s ? LinkHealth::kLost
+               : state_age > m.config.stale_after_s                 ? LinkHealth::kStale
+                                                                    : LinkHealth::kOk;
+    if (d.health == LinkHealth::kLost) {
+      d.alerts.push_back(state_age < 0.0
+                             ? "no state received yet"
+                             : "no state for " + seconds_text(state_age) + ": link lost");
+    } else if (d.health == LinkHealth::kStale) {
+      d.alerts.push_back("no state for " + seconds_text(state_age));
+    }
+    if (d.avoid_senders > 1) {
+      d.alerts.push_back(std::to_string(d.avoid_senders) +
+                         " avoidance participants command it (one should stand by)");
+    }
+    if (r.state) {
+      if (r.state->flight_mode == idl::FlightMode::kCrashed) d.alerts.push_back("crashed");
+      if (r.state->battery_state == idl::BatteryState::kLowPower) {
+        char volts[32];
+        std::snprintf(volts, sizeof volts, "battery low (%.2f V)",
+                      static_cast<double>(r.state->battery_v));
+        d.alerts.push_back(volts);
+      }
+      if (r.state->flight_mode == idl::FlightMode::kFlying && d.health == LinkHealth::kOk &&
+          d.decision_traffic.age_s > 1.0) {
+        d.alerts.push_back("flying without avoidance decisions for " +
+                           seconds_text(d.decision_traffic.age_s) +
+                           " (avoidance participant gone?)");
+      }
+    }
+    if (r.link && r.link->quality_pct < 50) {
+      d.alerts.push_back("link quality " + std::to_string(r.link->quality_pct) + " %");
+    }
+    v.drones.push_back(std::move(d));
+  }
+  return v;
+}
+
+std::vector<std::uint16_t> GroundStation::drones() const {
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::vector<std::uint16_t> out;
+  for (const auto& [id, r] : impl_->drones) {
+    if (r.state || r.truth) out.push_back(id);
+  }
+  return out;
+}
+
+bool GroundStation::wait_for_drones(const std::set<std::uint16_t>& wanted,
+                                    std::chrono::milliseconds timeout) {
+  Impl& m = *impl_;
+  std::unique_lock<std::mutex> lock(m.mutex);
+  return m.state_changed.wait_for(lock, timeout, [&] {
+    if (wanted.empty()) {
+      return std::any_of(m.drones.begin(), m.drones.end(),
+                         [](const auto& kv) { return kv.second.state.has_value(); });
+    }
+    return std::all_of(wanted.begin(), wanted.end(), [&](std::uint16_t id) {
+      const auto it = m.drones.find(id);
+      return it != m.drones.end() && it->second.state.has_value();
+    });
+  });
+}
+
+bool GroundStation::wait_for_command_reader(std::chrono::milliseconds timeout) {
+  const auto end = Clock::now() + timeout;
+  while (impl_->command_writer->status().matched == 0) {
+    if (Clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+namespace {
+
+/// Whether a state shows the effect of `mode`, and how to say so.
+std::optional<std::string> effect(idl::CommandMode mode, idl::FlightMode now) {
+  switch (mode) {
+    case idl::CommandMode::kTakeOff:
+      if (is_up(now)) return std::string(idl::to_string(now));
+      break;
+    case idl::CommandMode::kLand:
+      if (now == idl::FlightMode::kLanding || now == idl::FlightMode::kLanded) {
+        return std::string(idl::to_string(now));
+      }
+      if (now == idl::FlightMode::kCrashed) return std::string("crashed");
+      break;
+    case idl::CommandMode::kEmergencyStop:
+      if (!is_up(now)) return std::string(idl::to_string(now));
+      break;
+    case idl::CommandMode::kIdle:
+    case idl::CommandMode::kVelocity: return std::string(idl::to_string(now));
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16_t>& targets,
+                                                   idl::CommandMode mode, float height_m,
+                                                   std::chrono::milliseconds timeout) {
+  Impl& m = *impl_;
+  std::vector<CommandOutcome> out;
+  // A state already showing the effect (e.g. land on a landed drone) would confirm nothing:
+  // for those, say so instead of timing anything.
+  std::map<std::uint16_t, std::uint32_t> seq_before;
+  {
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    for (const std::uint16_t id : targets) {
+      CommandOutcome o;
+      o.drone_id = id;
+      const auto it = m.drones.find(id);
+      if (it != m.drones.end() && it->second.state) {
+        if (const auto already = effect(mode, it->second.state->flight_mode)) {
+          o.confirmed = true;
+          o.detail = "already " + *already;
+        }
+        seq_before[id] = it->second.state->seq;
+      }
+      out.push_back(o);
+    }
+  }
+  const auto sent = Clock::now();
+  for (const std::uint16_t id : targets) {
+    idl::Command c{};
+    c.drone_id = id;
+    c.mode = mode;
+    c.source_id = kGroundSource;
+    c.sender = sender_;
+    c.seq = ++m.seq;
+    c.stamp_ns = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                std::chrono::system_clock::now().time_since_epoch())
+                                                .count());
+    c.z_m = height_m;
+    m.command_writer->write(c);
+  }
+  std::unique_lock<std::mutex> lock(m.mutex);
+  const auto deadline = sent + timeout;
+  for (;;) {
+    bool pending = false;
+    for (CommandOutcome& o : out) {
+      if (o.confirmed) continue;
+      const auto it = m.drones.find(o.drone_id);
+      if (it != m.drones.end() && it->second.state &&
+          (seq_before.count(o.drone_id) == 0 || it->second.state->seq != seq_before[o.drone_id])) {
+        if (const auto e = effect(mode, it->second.state->flight_mode)) {
+          o.confirmed = true;
+          o.detail = *e;
+          const auto heard = it->second.last_heard.value_or(Clock::now());
+          o.latency_ms = std::chrono::duration<double, std::milli>(heard - sent).count();
+          continue;
+        }
+      }
+      pending = true;
+    }
+    if (!pending) break;
+    if (m.state_changed.wait_until(lock, deadline) == std::cv_status::timeout) {
+      for (CommandOutcome& o : out) {
+        if (!o.confirmed) {
+          o.detail = "no state showing it within " +
+                     seconds_text(std::chrono::duration<double>(timeout).count());
+        }
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace tofpilot::ground

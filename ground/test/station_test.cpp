@@ -1,0 +1,222 @@
+// SPDX-License-Identifier: Apache-2.0
+// The ground station against a peer that plays drones, an avoidance participant and the
+// simulator clock: rates, link health as states stop, alerts, and commands confirmed by the
+// drone's state with their latency. Every vendor pair; runs inside tools/netns-run.
+#include "tofpilot/ground/station.hpp"
+
+#include <atomic>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "testing/eventually.hpp"
+#include "vendor_pairs.hpp"
+
+namespace tofpilot::ground {
+namespace {
+
+using namespace std::chrono_literals;
+using dds::testing::VendorPair;
+using idl::CommandMode;
+using idl::FlightMode;
+using tofpilot::testing::eventually;
+
+const DroneView* find(const StationView& v, std::uint16_t id) {
+  for (const auto& d : v.drones) {
+    if (d.drone_id == id) return &d;
+  }
+  return nullptr;
+}
+
+bool has_alert(const std::vector<std::string>& alerts, const std::string& part) {
+  for (const auto& a : alerts) {
+    if (a.find(part) != std::string::npos) return true;
+  }
+  return false;
+}
+
+class GroundOverDds : public ::testing::TestWithParam<VendorPair> {
+ protected:
+  void SetUp() override {
+    StationConfig sc;
+    sc.dds.vendor = GetParam().reader;
+    sc.dds.name = "ground under test";
+    station_ = std::make_unique<GroundStation>(sc);
+    dds::ParticipantConfig pc;
+    pc.vendor = GetParam().writer;
+    pc.name = "drones";
+    peer_ = dds::Participant::create(pc);
+    states_ = peer_->create_writer<idl::DroneState>();
+    commands_out_ = peer_->create_writer<idl::Command>();
+    decisions_ = peer_->create_writer<idl::AvoidanceDecision>();
+    clock_ = peer_->create_writer<idl::SimClock>();
+    commands_in_ = peer_->create_reader<idl::Command>();
+    ASSERT_TRUE(eventually([&] {
+      return states_->status().matched >= 1 && commands_out_->status().matched >= 1 &&
+             decisions_->status().matched >= 1 && clock_->status().matched >= 1 &&
+             commands_in_->status().matched >= 1;
+    })) << "no match";
+  }
+  void TearDown() override {
+    stop_ = true;
+    if (drone_thread_.joinable()) drone_thread_.join();
+    commands_in_.reset();
+    clock_.reset();
+    decisions_.reset();
+    commands_out_.reset();
+    states_.reset();
+    peer_.reset();
+    station_.reset();
+  }
+
+  idl::DroneState state(std::uint16_t id, FlightMode mode) {
+    idl::DroneState s{};
+    s.drone_id = id;
+    s.flight_mode = mode;
+    s.seq = ++seq_;
+    s.battery_v = 4.0f;
+    s.position_m = {1.0f, 2.0f, 0.5f};
+    s.velocity_mps = {0.3f, 0.4f, 0.0f};
+    return s;
+  }
+
+  /// Drones 1..n publishing states at 100 Hz and obeying land and emergency stop.
+  void fly_drones(int n) {
+    drone_thread_ = std::thread([this, n] {
+      std::vector<FlightMode> mode(static_cast<std::size_t>(n) + 1, FlightMode::kFlying);
+      std::vector<idl::Command> in;
+      while (!stop_) {
+        in.clear();
+        commands_in_->take(&in);
+        for (const auto& c : in) {
+          if (c.drone_id < 1 || c.drone_id > n) continue;
+          if (c.mode == CommandMode::kLand) mode[c.drone_id] = FlightMode::kLanding;
+          if (c.mode == CommandMode::kEmergencyStop) mode[c.drone_id] = FlightMode::kCrashed;
+        }
+        for (int id = 1; id <= n; ++id) {
+          states_->write(state(static_cast<std::uint16_t>(id), mode[static_cast<std::size_t>(id)]));
+        }
+        std::this_thread::sleep_for(10ms);
+      }
+    });
+  }
+
+  std::unique_ptr<GroundStation> station_;
+  std::unique_ptr<dds::Participant> peer_;
+  std::unique_ptr<dds::Writer<idl::DroneState>> states_;
+  std::unique_ptr<dds::Writer<idl::Command>> commands_out_;
+  std::unique_ptr<dds::Writer<idl::AvoidanceDecision>> decisions_;
+  std::unique_ptr<dds::Writer<idl::SimClock>> clock_;
+  std::unique_ptr<dds::Reader<idl::Command>> commands_in_;
+  std::thread drone_thread_;
+  std::atomic<bool> stop_{false};
+  std::uint32_t seq_ = 0;
+};
+
+TEST_P(GroundOverDds, ShowsEachDroneWithRatesAndLinkHealthThatDegradesWhenStatesStop) {
+  for (int i = 0; i < 30; ++i) {
+    states_->write(state(4, FlightMode::kFlying));
+    idl::AvoidanceDecision d{};
+    d.drone_id = 4;
+    d.branch = idl::DecisionBranch::kCautionMove;
+    d.target_bottom_row = 7;
+    d.target_right_col = 7;
+    decisions_->write(d);
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(eventually([&] {
+    const auto v = station_->view();
+    const DroneView* d = find(v, 4);
+    return d && d->state && d->decision;
+  }));
+  StationView v = station_->view();
+  const DroneView* d = find(v, 4);
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->state->flight_mode, FlightMode::kFlying);
+  EXPECT_EQ(d->decision->branch, idl::DecisionBranch::kCautionMove);
+  EXPECT_EQ(d->health, LinkHealth::kOk);
+  EXPECT_GE(d->state_traffic.count, 25u);
+  EXPECT_GT(d->state_traffic.rate_hz, 5.0);  // about 30 in a 2 s window; bounded below only
+  EXPECT_GE(d->state_traffic.age_s, 0.0);
+  EXPECT_LT(d->depth.age_s, 0.0) << "never received";
+  // States stop: stale, then lost, and said so.
+  ASSERT_TRUE(eventually([&] { return find(station_->view(), 4)->health == LinkHealth::kStale; }));
+  ASSERT_TRUE(eventually([&] { return find(station_->view(), 4)->health == LinkHealth::kLost; }));
+  v = station_->view();
+  EXPECT_TRUE(has_alert(find(v, 4)->alerts, "link lost")) << find(v, 4)->alerts.size();
+}
+
+TEST_P(GroundOverDds, TwoAvoidanceSendersForOneDroneAreReported) {
+  for (int i = 0; i < 5; ++i) {
+    states_->write(state(2, FlightMode::kFlying));
+    for (const std::uint32_t sender : {0xAAAAu, 0xBBBBu}) {
+      idl::Command c{};
+      c.drone_id = 2;
+      c.mode = CommandMode::kVelocity;
+      c.source_id = 1;
+      c.sender = sender;
+      c.seq = static_cast<std::uint32_t>(i + 1);
+      commands_out_->write(c);
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(eventually([&] {
+    const auto v = station_->view();
+    const DroneView* d = find(v, 2);
+    return d && d->avoid_senders == 2;
+  }));
+  EXPECT_TRUE(has_alert(find(station_->view(), 2)->alerts, "2 avoidance participants"));
+}
+
+TEST_P(GroundOverDds, ASilentSimulatorClockIsReported) {
+  idl::SimClock c{};
+  c.pacing = idl::ClockPacing::kPaced;
+  c.rate = 1.0f;
+  c.sim_time_ns = 5'000'000'000;
+  clock_->write(c);
+  ASSERT_TRUE(eventually([&] { return station_->view().clock.has_value(); }));
+  EXPECT_FALSE(has_alert(station_->view().alerts, "simulator gone"));
+  ASSERT_TRUE(eventually([&] { return has_alert(station_->view().alerts, "simulator gone"); }));
+  c.pacing = idl::ClockPacing::kFinished;
+  clock_->write(c);
+  ASSERT_TRUE(
+      eventually([&] { return has_alert(station_->view().alerts, "simulation finished at 5.0"); }));
+}
+
+TEST_P(GroundOverDds, EmergencyStopReachesEveryDroneAndIsConfirmedByItsState) {
+  fly_drones(5);
+  ASSERT_TRUE(station_->wait_for_drones({1, 2, 3, 4, 5}, 10s));
+  ASSERT_TRUE(station_->wait_for_command_reader(10s));
+  const auto outcomes = station_->command({1, 2, 3, 4, 5}, CommandMode::kEmergencyStop, 0.0f, 5s);
+  ASSERT_EQ(outcomes.size(), 5u);
+  for (const auto& o : outcomes) {
+    EXPECT_TRUE(o.confirmed) << "drone " << o.drone_id << ": " << o.detail;
+    EXPECT_EQ(o.detail, "crashed");
+    EXPECT_GT(o.latency_ms, 0.0);
+  }
+  // A second stop finds them already down and says so instead of timing anything.
+  const auto again = station_->command({3}, CommandMode::kEmergencyStop, 0.0f, 1s);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_TRUE(again[0].confirmed);
+  EXPECT_EQ(again[0].detail, "already crashed");
+}
+
+TEST_P(GroundOverDds, ACommandNobodyObeysIsReportedUnconfirmed) {
+  fly_drones(1);
+  ASSERT_TRUE(station_->wait_for_drones({1}, 10s));
+  // Drone 1 never takes off again in this peer: a take-off of a flying drone is "already".
+  auto out = station_->command({1}, CommandMode::kTakeOff, 0.5f, 1s);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].detail, "already flying");
+  // Drone 9 does not exist: no state shows anything.
+  out = station_->command({9}, CommandMode::kLand, 0.0f, 300ms);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_FALSE(out[0].confirmed);
+  EXPECT_NE(out[0].detail.find("no state"), std::string::npos) << out[0].detail;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllVendorPairs, GroundOverDds, dds::testing::all_vendor_pairs(),
+                         dds::testing::vendor_pair_name);
+
+}  // namespace
+}  // namespace tofpilot::ground
