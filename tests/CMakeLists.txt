@@ -83,3 +83,7 @@ tofpilot_add_netns_test(tests_sim_dds_equivalence_test "dds;netns;sim"
 # The same over two processes (`tofpilot sim serve` + `tofpilot avoid --lockstep`), two vendors.
 tofpilot_add_netns_test(tests_sim_serve_avoid_test "dds;netns;sim;cli"
                         ${CMAKE_CURRENT_SOURCE_DIR}/sim_serve_avoid_test.sh $<TARGET_FILE:tofpilot>)
+
+# `tofpilot demo`: three processes to the end (= sim run) and Ctrl-C in the middle.
+tofpilot_add_netns_test(tests_demo_test "sim;dds;netns" ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh
+                        $<TARGET_FILE:tofpilot>)

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   tofpilot::dds::cli::add_bench_commands(app, &exit_code);
   tofpilot::sim::cli::add_commands(app, &exit_code);
   tofpilot::ground::cli::add_ground_command(app, &exit_code);
+  tofpilot::sim::cli::add_demo_command(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
