@@ -7,7 +7,7 @@ target_link_libraries(tofpilot_testing PUBLIC tofpilot::onboard)
 tofpilot_warnings(tofpilot_testing)
 
 # Running build/bin/tofpilot from tests (scratch directory, exit code, stdout, stderr).
-add_library(tofpilot_testing_cli STATIC testing/cli_runner.cpp)
+add_library(tofpilot_testing_cli STATIC testing/cli_runner.cpp testing/process.cpp)
 add_library(tofpilot::testing_cli ALIAS tofpilot_testing_cli)
 target_include_directories(tofpilot_testing_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tofpilot_testing_cli PUBLIC GTest::gtest)
@@ -87,3 +87,12 @@ tofpilot_add_netns_test(tests_sim_serve_avoid_test "dds;netns;sim;cli"
 # `tofpilot demo`: three processes to the end (= sim run) and Ctrl-C in the middle.
 tofpilot_add_netns_test(tests_demo_test "sim;dds;netns" ${CMAKE_CURRENT_SOURCE_DIR}/demo_test.sh
                         $<TARGET_FILE:tofpilot>)
+
+# Faults with every participant a separate process, watched through a ground station.
+add_executable(fault_test fault_test.cpp)
+target_link_libraries(fault_test PRIVATE tofpilot::ground tofpilot::testing_cli GTest::gtest
+                      GTest::gtest_main)
+target_compile_definitions(fault_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:tofpilot>")
+add_dependencies(fault_test tofpilot)
+tofpilot_warnings(fault_test)
+tofpilot_add_netns_test(tests_fault_test "dds;netns;faults" $<TARGET_FILE:fault_test>)

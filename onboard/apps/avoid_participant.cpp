@@ -54,6 +54,19 @@ std::size_t AvoidParticipant::spin_once(std::chrono::milliseconds timeout) {
   for (const auto& f : frames_in_) {
     if (wanted(f.drone_id)) service_.on_depth(f, &out_);
   }
+  // A simulator or bridge that leaves (or dies: its lease runs out) is reported; this
+  // participant keeps running and picks the drones up again when one comes back.
+  const std::uint32_t publishers = depth_->status().matched;
+  if (publishers != depth_publishers_) {
+    if (publishers == 0) {
+      out_.warnings.push_back("no depth publisher any more (simulator or bridge gone): " +
+                              std::to_string(service_.drone_count()) +
+                              " drone(s) without frames; waiting for one");
+    } else if (depth_publishers_ == 0 && frames_ + frames_in_.size() > 0) {
+      out_.warnings.push_back("a depth publisher is back");
+    }
+    depth_publishers_ = publishers;
+  }
   for (const auto& c : out_.commands) command_->write(c);
   for (const auto& d : out_.decisions) decision_->write(d);
   if (log_) {

@@ -56,6 +56,7 @@ class AvoidParticipant {
   std::vector<idl::Command> commands_in_;
   service::AvoidOutput out_;
   std::uint64_t frames_ = 0;
+  std::uint32_t depth_publishers_ = 0;  // matched DepthFrame writers at the last spin
 };
 
 }  // namespace tofpilot::onboard::cli

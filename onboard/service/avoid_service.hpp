@@ -84,6 +84,8 @@ class AvoidService {
   };
   [[nodiscard]] const DroneStats* stats(std::uint16_t drone_id) const noexcept;
   [[nodiscard]] const AvoidServiceConfig& config() const noexcept { return config_; }
+  /// Drones heard so far.
+  [[nodiscard]] std::size_t drone_count() const noexcept { return drones_.size(); }
 
  private:
   struct Drone {

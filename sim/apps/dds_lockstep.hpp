@@ -47,6 +47,8 @@ class DdsLockstepController final : public Controller {
     std::uint64_t commands_applied = 0;
   };
   [[nodiscard]] const Counters& counters() const noexcept { return counters_; }
+  /// Waits (bounded) until the readers acknowledged the last states: call before leaving.
+  void flush(std::chrono::milliseconds timeout) { states_->wait_for_acknowledgments(timeout); }
   /// For the serve command's other topics (truth, clock): one participant per process.
   [[nodiscard]] dds::Participant& participant() noexcept { return *participant_; }
 

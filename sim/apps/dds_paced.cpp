@@ -28,6 +28,11 @@ DdsPacedController::DdsPacedController(dds::Participant& participant,
 
 DdsPacedController::~DdsPacedController() = default;
 
+void DdsPacedController::flush(std::chrono::milliseconds timeout) {
+  states_->wait_for_acknowledgments(timeout);
+  own_commands_->wait_for_acknowledgments(timeout);
+}
+
 std::vector<std::string> DdsPacedController::take_events() {
   std::vector<std::string> out;
   out.swap(events_);
@@ -135,6 +140,10 @@ void SimTopicWriters::publish_truth(const Simulation& sim, std::uint16_t first_d
     s.stamp_ns = sim.time_ns();
     truth_->write(s);
   }
+}
+
+void SimTopicWriters::flush(std::chrono::milliseconds timeout) {
+  clock_->wait_for_acknowledgments(timeout);
 }
 
 void SimTopicWriters::publish_clock(const Simulation& sim, idl::ClockPacing pacing, double rate) {

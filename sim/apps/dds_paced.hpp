@@ -7,6 +7,7 @@
 // Crazyflie's watchdog cut the motors in the air.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -49,6 +50,9 @@ class DdsPacedController final : public Controller {
     std::uint64_t deadman_landings = 0;
   };
   [[nodiscard]] const Counters& counters() const noexcept { return counters_; }
+  /// Waits (bounded) until the readers acknowledged the last states and commands: call before
+  /// leaving, so subscribers see the final landed states.
+  void flush(std::chrono::milliseconds timeout);
   /// Deadman events since the last call ("drone 2: no setpoint for 0.3 s, holding"), to log.
   std::vector<std::string> take_events();
 
@@ -85,6 +89,7 @@ class SimTopicWriters {
   /// Every drone's true state, stamped with the simulation time.
   void publish_truth(const Simulation& sim, std::uint16_t first_drone_id);
   void publish_clock(const Simulation& sim, idl::ClockPacing pacing, double rate);
+  void flush(std::chrono::milliseconds timeout);
 
  private:
   std::unique_ptr<dds::Writer<idl::DroneState>> truth_;

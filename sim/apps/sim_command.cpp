@@ -469,6 +469,8 @@ int run_serve(const ServeArgs& a) {
         }
       }
       schedule.finish(sim, config.first_drone_id);
+      link.flush(std::chrono::milliseconds(1000));
+      topics.flush(std::chrono::milliseconds(1000));
       const auto& c = link.counters();
       const std::string text = "in lockstep (frames sent " + std::to_string(c.frames_sent) +
                                ", resent " + std::to_string(c.frames_resent) + ", unanswered " +

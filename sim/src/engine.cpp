@@ -46,7 +46,8 @@ struct DroneRecord {
   idl::DroneState state{};
   // Metrics.
   bool took_off = false;
-  bool down = false;  // flew and is now landed or crashed
+  bool down = false;           // flew and is now landed or crashed
+  bool down_reported = false;  // a state was published after it came down
   double takeoff_s = 0.0;
   double end_s = 0.0;
   double distance_m = 0.0;
@@ -424,6 +425,7 @@ struct Simulation::Impl {
         ++d.depth_frames;
       }
       if (tick % ticks_per_state == 0) {
+        d.down_reported = d.down;
         d.model.fill_state(&d.state);
         d.state.drone_id = d.id;
         d.state.seq = ++d.state_seq;
@@ -516,8 +518,9 @@ struct Simulation::Impl {
         d.end_s = now_s();
       }
     }
+    // Over when every drone is down and has said so in a state (subscribers see it landed).
     bool all_down = true;
-    for (const auto& dp : drones) all_down = all_down && dp->down;
+    for (const auto& dp : drones) all_down = all_down && dp->down && dp->down_reported;
     if (all_down || tick_count >= max_ticks) finished = true;
     return !finished;
   }

@@ -315,9 +315,9 @@ TEST(Engine, ScriptedFlightIntoAWallCrashesAndEndsTheRun) {
     EXPECT_NEAR(s.crash_position.y, 0.0, 1e-6);
     EXPECT_LE(s.min_clearance_m, 0.0);
     EXPECT_EQ(sim.drone(0).phase(), DronePhase::kCrashed);
-    // The run ends at the crash, long before max_time_s.
+    // The run ends at the crash (once a state has said so), long before max_time_s.
     EXPECT_TRUE(sim.finished());
-    EXPECT_NEAR(sim.time_s(), s.crash_time_s, 2.0 / kTickHz);
+    EXPECT_NEAR(sim.time_s(), s.crash_time_s, 0.01 + 2.0 / kTickHz);
     EXPECT_GT(s.crash_time_s, 4.0);  // ~2.2 s take-off + 2.9 m at 1 m/s
     EXPECT_LT(s.crash_time_s, 6.5);
     EXPECT_FALSE(sim.step());

@@ -48,6 +48,8 @@ class WriterBackend {
  public:
   virtual ~WriterBackend() = default;
   virtual bool write(const Msg& msg) = 0;
+  /// Reliable topics: blocks until every matched reader acknowledged what was written.
+  virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;
   [[nodiscard]] virtual EndpointStatus status() const = 0;
 };
 

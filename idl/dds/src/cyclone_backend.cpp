@@ -23,13 +23,15 @@ namespace tofpilot::dds::detail {
 namespace {
 
 // Loopback-only unicast discovery (dds.md §5.2); passed to dds_create_domain so that
-// CYCLONEDDS_URI in the environment cannot widen it.
+// CYCLONEDDS_URI in the environment cannot widen it. A 3 s participant lease (announced every
+// second): a participant that dies without saying goodbye (kill -9) is gone within 3 s.
 constexpr const char* kLoopbackConfig =
     "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\">"
     "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
     "<AllowMulticast>false</AllowMulticast></General>"
     "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
     "<MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>"
+    "<LeaseDuration>3 s</LeaseDuration><SPDPInterval>1 s</SPDPInterval>"
     "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
     "</Domain></CycloneDDS>";
 
@@ -109,6 +111,9 @@ class CycWriter final : public WriterBackend<Neutral> {
     if (writer_ < 0) throw DdsError("cyclone: cannot create a writer: " + error_text(writer_));
   }
   ~CycWriter() override { dds_delete(writer_); }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+  }
 
   bool write(const Neutral& msg) override {
     typename CycTypes<Neutral>::Data data{};

@@ -117,6 +117,9 @@ void make_loopback_only(fdds::DomainParticipantQos* qos) {
   q.wire_protocol().default_unicast_locator_list.clear();
   q.wire_protocol().default_multicast_locator_list.clear();
   q.wire_protocol().default_unicast_locator_list.push_back(loopback);
+  // A participant that dies without saying goodbye (kill -9) is gone within 3 s (default 20 s).
+  builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(3, 0);
+  builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
 }
 
 template <typename Neutral>
@@ -132,6 +135,13 @@ class FastWriter final : public WriterBackend<Neutral>, public fdds::DataWriterL
     }
   }
   ~FastWriter() override { publisher_->delete_datawriter(writer_); }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    const auto ms = timeout.count();
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<std::int32_t>(ms / 1000),
+               static_cast<std::uint32_t>((ms % 1000) * 1'000'000))) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
 
   bool write(const Neutral& msg) override {
     typename FastTypes<Neutral>::Data data;

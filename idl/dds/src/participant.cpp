@@ -164,6 +164,11 @@ bool Writer<Msg>::write(const Msg& msg) {
 }
 
 template <typename Msg>
+bool Writer<Msg>::wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+  return backend_->wait_for_acknowledgments(timeout);
+}
+
+template <typename Msg>
 EndpointStatus Writer<Msg>::status() const {
   return backend_->status();
 }

@@ -116,6 +116,9 @@ class Writer {
   Writer& operator=(const Writer&) = delete;
   /// Validates and publishes. False if the sample is invalid (counted) or the middleware failed.
   bool write(const Msg& msg);
+  /// Reliable topics: waits until every matched reader has acknowledged what was written (call
+  /// before leaving, so the last samples are not lost with the participant). False on timeout.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout);
   [[nodiscard]] EndpointStatus status() const;
   [[nodiscard]] SampleCounters counters() const;
 

@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: Apache-2.0
+// Faults in the closed loop, with every participant a separate `tofpilot` process and the test
+// watching through a ground station: a killed avoidance participant (hold, then land; a
+// restart resumes), a second one for the same drones (stands by, takes over), a killed
+// simulator (reported, the rest keeps running), and the emergency stop's reach. The simulator
+// runs paced (`sim serve --rate`); runs inside tools/netns-run (loopback only).
+#include <signal.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "testing/cli_runner.hpp"
+#include "testing/eventually.hpp"
+#include "testing/process.hpp"
+
+#include "tofpilot/ground/station.hpp"
+
+namespace tofpilot {
+namespace {
+
+using namespace std::chrono_literals;
+using ground::DroneView;
+using ground::StationView;
+using idl::FlightMode;
+using testing::ChildProcess;
+using testing::eventually;
+
+const std::filesystem::path kTofpilot = TOFPILOT_EXE;
+
+double speed(const idl::DroneState& s) {
+  return std::hypot(static_cast<double>(s.velocity_mps[0]), static_cast<double>(s.velocity_mps[1]));
+}
+
+int count(const std::string& text, const std::string& part) {
+  int n = 0;
+  for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) {
+    ++n;
+  }
+  return n;
+}
+
+class FaultTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ground::StationConfig c;
+    c.dds.name = "fault test ground";
+    station_ = std::make_unique<ground::GroundStation>(c);
+  }
+  void TearDown() override {
+    for (auto* p : {&sim_, &avoid_, &avoid2_}) {
+      if (*p) {
+        (*p)->signal(SIGINT);
+        (*p)->wait_for_exit(5s);
+      }
+    }
+    station_.reset();
+  }
+  std::unique_ptr<ChildProcess> start_sim(int drones, double rate,
+                                          std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"sim",        "serve",
+                                     "--world",    "hall",
+                                     "--drones",   std::to_string(drones),
+                                     "--rate",     std::to_string(rate),
+                                     "--duration", "300"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return std::make_unique<ChildProcess>(kTofpilot, args, scratch_.path() / "sim.log");
+  }
+  std::unique_ptr<ChildProcess> start_avoid(const std::string& log) {
+    return std::make_unique<ChildProcess>(kTofpilot, std::vector<std::string>{"avoid"},
+                                          scratch_.path() / log);
+  }
+  /// Every one of `n` drones flying under avoidance (decisions arriving) at > 0.2 m/s.
+  bool all_flying(int n) {
+    const StationView v = station_->view();
+    int ok = 0;
+    for (const DroneView& d : v.drones) {
+      ok += d.state && d.truth && d.state->flight_mode == FlightMode::kFlying &&
+                    speed(*d.truth) > 0.2 && d.decision_traffic.age_s >= 0.0 &&
+                    d.decision_traffic.age_s < 0.5
+                ? 1
+                : 0;
+    }
+    return ok == n;
+  }
+  /// Every drone hovering in place: true speed under 0.05 m/s, still at height.
+  bool all_held(int n) {
+    const StationView v = station_->view();
+    int ok = 0;
+    for (const DroneView& d : v.drones) {
+      ok += d.truth && d.state && d.state->flight_mode == FlightMode::kFlying &&
+                    speed(*d.truth) < 0.05 && d.truth->position_m[2] > 0.4f
+                ? 1
+                : 0;
+    }
+    return ok == n;
+  }
+  std::string logs() {
+    std::string s;
+    for (auto* p : {&sim_, &avoid_, &avoid2_}) {
+      if (*p) s += (*p)->log();
+    }
+    return s;
+  }
+
+  testing::ScratchDir scratch_{"fault_test"};
+  std::unique_ptr<ground::GroundStation> station_;
+  std::unique_ptr<ChildProcess> sim_, avoid_, avoid2_;
+};
+
+TEST_F(FaultTest, KilledAvoidanceMeansHoldThenLandNeverAFlyAway) {
+  avoid_ = start_avoid("avoid.log");
+  sim_ = start_sim(3, 2.0, {"--land-after", "3"});
+  ASSERT_TRUE(eventually([&] { return all_flying(3); }, 30s)) << logs();
+  avoid_->signal(SIGKILL);
+  ASSERT_TRUE(avoid_->wait_for_exit(5s));
+  std::map<std::uint16_t, std::array<float, 3>> at_kill;
+  for (const DroneView& d : station_->view().drones) at_kill[d.drone_id] = d.truth->position_m;
+  ASSERT_TRUE(eventually([&] { return all_held(3); }, 5s)) << logs();
+  // Then each lands (3 s simulated without a setpoint), on its feet.
+  ASSERT_TRUE(eventually(
+      [&] {
+        const StationView v = station_->view();
+        int landed = 0;
+        for (const DroneView& d : v.drones) {
+          landed += d.state && d.state->flight_mode == FlightMode::kLanded ? 1 : 0;
+        }
+        return landed == 3;
+      },
+      10s))
+      << logs();
+  for (const DroneView& d : station_->view().drones) {
+    const auto& p0 = at_kill[d.drone_id];
+    const double moved = std::hypot(static_cast<double>(d.truth->position_m[0] - p0[0]),
+                                    static_cast<double>(d.truth->position_m[1] - p0[1]));
+    EXPECT_LT(moved, 1.0) << "drone " << d.drone_id << " flew on " << moved << " m after the loss";
+  }
+  const std::string log = sim_->log();
+  EXPECT_EQ(count(log, "holding position"), 3) << log;
+  EXPECT_EQ(count(log, ", landing"), 3) << log;
+}
+
+TEST_F(FaultTest, RestartedAvoidanceResumesTheFlights) {
+  avoid_ = start_avoid("avoid.log");
+  sim_ = start_sim(3, 2.0, {"--land-after", "20"});
+  ASSERT_TRUE(eventually([&] { return all_flying(3); }, 30s)) << logs();
+  avoid_->signal(SIGKILL);
+  ASSERT_TRUE(avoid_->wait_for_exit(5s));
+  ASSERT_TRUE(eventually([&] { return all_held(3); }, 5s)) << logs();
+  avoid_ = start_avoid("avoid-restarted.log");
+  ASSERT_TRUE(eventually([&] { return all_flying(3); }, 15s)) << logs();
+  EXPECT_EQ(count(sim_->log(), "flight resumes"), 3) << sim_->log();
+  EXPECT_EQ(count(sim_->log(), ", landing"), 0) << sim_->log();
+}
+
+TEST_F(FaultTest, ASecondAvoidanceParticipantStandsByAndTakesOverWhenTheFirstDies) {
+  avoid_ = start_avoid("avoid-1.log");
+  sim_ = start_sim(3, 2.0);
+  ASSERT_TRUE(eventually([&] { return all_flying(3); }, 30s)) << logs();
+  avoid2_ = start_avoid("avoid-2.log");
+  ASSERT_TRUE(eventually([&] { return count(avoid2_->log(), "standing by") == 3; }, 15s))
+      << avoid2_->log();
+  // Reported, and one controller per drone: 2.5 s later the ground hears one sender each.
+  std::this_thread::sleep_for(2500ms);
+  for (const DroneView& d : station_->view().drones) {
+    EXPECT_EQ(d.avoid_senders, 1) << "drone " << d.drone_id;
+    // One stream is 15 Hz x the pace (2): 30 Hz; two would be 60.
+    EXPECT_LT(d.command_traffic.rate_hz, 42.0) << "drone " << d.drone_id << ": two command streams";
+  }
+  avoid_->signal(SIGKILL);
+  ASSERT_TRUE(avoid_->wait_for_exit(5s));
+  ASSERT_TRUE(eventually([&] { return count(avoid2_->log(), "taking over") == 3; }, 10s))
+      << avoid2_->log();
+  ASSERT_TRUE(eventually([&] { return all_flying(3); }, 10s)) << logs();
+  EXPECT_EQ(count(sim_->log(), ", landing"), 0) << sim_->log();
+}
+
+TEST_F(FaultTest, AKilledSimulatorIsReportedAndTheOthersKeepRunning) {
+  avoid_ = start_avoid("avoid.log");
+  sim_ = start_sim(2, 2.0);
+  ASSERT_TRUE(eventually([&] { return all_flying(2); }, 30s)) << logs();
+  sim_->signal(SIGKILL);
+  ASSERT_TRUE(sim_->wait_for_exit(5s));
+  // The ground: links lost, simulator gone. The avoidance participant: says so, keeps running.
+  ASSERT_TRUE(eventually(
+      [&] {
+        const StationView v = station_->view();
+        bool lost = v.drones.size() == 2;
+        for (const DroneView& d : v.drones) lost = lost && d.health == ground::LinkHealth::kLost;
+        bool gone = false;
+        for (const auto& a : v.alerts) gone = gone || a.find("simulator gone") != std::string::npos;
+        return lost && gone;
+      },
+      10s));
+  ASSERT_TRUE(eventually(
+      [&] { return avoid_->log().find("simulator or bridge gone") != std::string::npos; }, 10s))
+      << avoid_->log();
+  EXPECT_TRUE(avoid_->running());
+  // A new simulator: the same avoidance participant flies its drones.
+  sim_ = start_sim(2, 2.0);
+  ASSERT_TRUE(eventually([&] { return all_flying(2); }, 30s)) << logs();
+  EXPECT_NE(avoid_->log().find("a depth publisher is back"), std::string::npos) << avoid_->log();
+}
+
+TEST_F(FaultTest, EmergencyStopReachesEveryDroneWithin100Ms) {
+  constexpr int kDrones = 10;
+  avoid_ = start_avoid("avoid.log");
+  sim_ = start_sim(kDrones, 1.0);
+  ASSERT_TRUE(eventually([&] { return all_flying(kDrones); }, 30s)) << logs();
+  std::vector<std::uint16_t> all;
+  for (const DroneView& d : station_->view().drones) all.push_back(d.drone_id);
+  ASSERT_EQ(all.size(), static_cast<std::size_t>(kDrones));
+  const auto outcomes = station_->command(all, idl::CommandMode::kEmergencyStop, 0.0f, 2s);
+  double worst_ms = 0.0;
+  for (const auto& o : outcomes) {
+    EXPECT_TRUE(o.confirmed) << "drone " << o.drone_id << ": " << o.detail;
+    EXPECT_LT(o.latency_ms, 100.0) << "drone " << o.drone_id;
+    worst_ms = std::max(worst_ms, o.latency_ms);
+  }
+  RecordProperty("estop_worst_ms", std::to_string(worst_ms));
+  std::printf("emergency stop: %d drones confirmed, slowest %.1f ms (command -> sim -> state)\n",
+              kDrones, worst_ms);
+}
+
+}  // namespace
+}  // namespace tofpilot
