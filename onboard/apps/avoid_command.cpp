@@ -37,6 +37,7 @@ struct AvoidArgs {
   double flight_time = 0.0;
   bool auto_takeoff = false;
   bool lockstep = false;
+  std::string swarm_guard = "on";
 };
 
 bool parse_drones(const std::string& text, std::set<std::uint16_t>* out, std::string* bad) {
@@ -73,6 +74,7 @@ int run_avoid(const AvoidArgs& a) {
   options.service.flight_time_s = a.flight_time;
   options.service.auto_takeoff = a.auto_takeoff;
   options.service.ack_every_frame = a.lockstep;
+  options.service.swarm.enabled = a.swarm_guard == "on";
   g_stop = false;
   std::signal(SIGINT, on_avoid_signal);
   std::signal(SIGTERM, on_avoid_signal);
@@ -125,6 +127,12 @@ void add_avoid_command(CLI::App& app, int* exit_code) {
   cmd->add_option("--flight-time", args->flight_time,
                   "Land this long after the first frame, in s (0 = no timer)")
       ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
+  cmd->add_option("--swarm-guard", args->swarm_guard,
+                  "on: keep the drones apart using every drone's reported position on "
+                  "tofpilot/state (needs positions in one frame, e.g. Lighthouse); off: the "
+                  "paper policy alone")
+      ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   cmd->add_flag("--auto-takeoff", args->auto_takeoff,
                 "Take off every drone seen landed (otherwise the ground commands take-off)");

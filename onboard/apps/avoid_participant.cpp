@@ -46,7 +46,11 @@ std::size_t AvoidParticipant::spin_once(std::chrono::milliseconds timeout) {
   depth_->take(&frames_in_);
   out_.clear();
   for (const auto& s : states_in_) {
-    if (wanted(s.drone_id)) service_.on_state(s, &out_);
+    if (wanted(s.drone_id)) {
+      service_.on_state(s, &out_);
+    } else {
+      service_.observe_state(s);  // not ours, but ours keep away from it
+    }
   }
   for (const auto& c : commands_in_) {
     if (wanted(c.drone_id)) service_.on_command(c, &out_);

@@ -62,7 +62,76 @@ idl::Command AvoidService::command(Drone& d, std::uint16_t id, idl::CommandMode 
   return c;
 }
 
+void AvoidService::observe_state(const idl::DroneState& state) {
+  Neighbour& n = neighbours_[state.drone_id];
+  n.x_m = state.position_m[0];
+  n.y_m = state.position_m[1];
+  n.yaw_deg = state.yaw_deg;
+}
+
+namespace {
+
+/// Nearest valid target (status 5 or 9) in the left or right half of a frame, in m.
+float nearest_on_side(const idl::DepthFrame& f, bool left) {
+  const int n = f.resolution;
+  float best = 1e9f;
+  for (int row = 0; row < n; ++row) {
+    for (int col = left ? 0 : n / 2; col < (left ? n / 2 : n); ++col) {
+      const auto z = static_cast<std::size_t>(row * n + col);
+      if (f.nb_target[z] == 0 || (f.status[z] != 5 && f.status[z] != 9)) continue;
+      best = std::min(best, static_cast<float>(f.distance_mm[z]) * 1e-3f);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+bool AvoidService::apply_swarm_guard(const idl::DepthFrame& frame, idl::Command* c) const {
+  const std::uint16_t id = frame.drone_id;
+  const SwarmGuardConfig& g = config_.swarm;
+  const auto self_it = neighbours_.find(id);
+  if (!g.enabled || self_it == neighbours_.end() || neighbours_.size() < 2) return false;
+  const Neighbour& self = self_it->second;
+  constexpr float kPi = 3.14159265358979f;
+  const float yaw = self.yaw_deg * kPi / 180.0f;
+  const float cone = g.cone_half_angle_deg * kPi / 180.0f;
+  const float band = std::max(g.slow_distance_m - g.stop_distance_m, 1e-3f);
+  float scale = 1.0f;
+  float turn = 0.0f;
+  for (const auto& [other_id, o] : neighbours_) {
+    // Parked and crashed drones count too: flying over one risks landing on it.
+    if (other_id == id) continue;
+    const float dx = o.x_m - self.x_m;
+    const float dy = o.y_m - self.y_m;
+    const float dist = std::hypot(dx, dy);
+    if (dist >= g.slow_distance_m || dist < 1e-3f) continue;
+    float bearing = std::atan2(dy, dx) - yaw;  // body frame, counter-clockwise
+    bearing = std::remainder(bearing, 2.0f * kPi);
+    const float closeness = std::clamp((g.slow_distance_m - dist) / band, 0.0f, 1.0f);
+    if (std::abs(bearing) < cone) {
+      scale = std::min(scale, std::clamp((dist - g.stop_distance_m) / band, 0.0f, 1.0f));
+      // Away from its side; head-on (within 5 deg) both turn right and pass.
+      const float side = std::abs(bearing) < 5.0f * kPi / 180.0f ? -1.0f
+                         : bearing > 0.0f                        ? -1.0f
+                                                                 : 1.0f;
+      turn += side * closeness;
+    }
+  }
+  // Only slowing down and turning: the sensor looks forward, so moving sideways or backwards
+  // to make room would be blind (and pushes drones into walls in a crowded room).
+  if (scale >= 1.0f && turn == 0.0f) return false;
+  if (c->vx_mps > 0.0f) c->vx_mps *= scale;
+  // Never turn toward something the sensor sees close on that side (col 0 = the left).
+  const float guard_turn = g.yield_yaw_rate_dps * std::clamp(turn, -1.0f, 1.0f);
+  const bool blocked =
+      guard_turn != 0.0f && nearest_on_side(frame, guard_turn > 0.0f) < g.turn_clearance_m;
+  if (config_.steering && !blocked) c->yaw_rate_dps += guard_turn;
+  return true;
+}
+
 void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
+  observe_state(state);
   Drone& d = drone(state.drone_id);
   const bool was_flying = d.flying;
   d.flying = state.flight_mode == idl::FlightMode::kFlying;
@@ -168,6 +237,7 @@ void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
   c.vy_mps = decision.setpoint.vy_mps;
   c.yaw_rate_dps = config_.steering ? decision.setpoint.yaw_rate_dps : 0.0f;
   c.z_m = decision.setpoint.z_m;
+  if (apply_swarm_guard(frame, &c)) ++d.stats.guard_frames;
   d.hold_z_m = c.z_m;
   out->commands.push_back(c);
 

@@ -17,6 +17,20 @@
 
 namespace tofpilot::onboard::service {
 
+/// Keeping drones apart, on top of the paper policy (which sees another drone only when it
+/// is close, ahead and big enough in a zone). Uses every drone's reported position, so it needs
+/// positions in one shared frame (an absolute positioning system); with flow-deck-only
+/// positions it acts on drifted estimates.
+struct SwarmGuardConfig {
+  bool enabled = true;
+  float stop_distance_m = 0.6f;       ///< centre to centre: no forward speed toward a drone closer
+  float slow_distance_m = 1.2f;       ///< forward speed scaled down from here
+  float cone_half_angle_deg = 90.0f;  ///< "ahead" is within this of the heading
+  float yield_yaw_rate_dps = 90.0f;   ///< turn away from a drone ahead (both turn right head-on)
+  /// No turn toward a side of the frame with a valid target closer than this.
+  float turn_clearance_m = 0.5f;
+};
+
 struct AvoidServiceConfig {
   AvoidanceParams params{};  ///< max_vx_mps = vmax, default_height_m = cruise height
   bool steering = true;      ///< false: yaw rate sent as 0 (braking experiments)
@@ -31,6 +45,7 @@ struct AvoidServiceConfig {
   /// Command.sender of what this service sends: random per process, so that two avoidance
   /// participants commanding one drone see each other (0 in single-process use).
   std::uint32_t sender = 0;
+  SwarmGuardConfig swarm{};
   /// Answer every depth frame with exactly one command stamped with the frame's time: the
   /// decision, a land, or an idle (no-op) when there is nothing to say. A lockstep transport
   /// waits for these; a radio link drops the idles.
@@ -60,6 +75,8 @@ class AvoidService {
   explicit AvoidService(const AvoidServiceConfig& config);
 
   void on_state(const idl::DroneState& state, AvoidOutput* out);
+  /// A drone this service does not command: only its position matters (the swarm guard).
+  void observe_state(const idl::DroneState& state);
   void on_depth(const idl::DepthFrame& frame, AvoidOutput* out);
   /// Commands from others (the ground station, source 0): take-off starts a fresh flight;
   /// land and emergency stop silence this service for that drone until the next take-off
@@ -81,6 +98,7 @@ class AvoidService {
     std::uint64_t frame_timeouts = 0;    ///< stop-and-hold episodes
     std::uint64_t standby_episodes = 0;  ///< times this service stood by for another one
     std::uint64_t takeovers = 0;         ///< times it took over from a silent one
+    std::uint64_t guard_frames = 0;      ///< frames whose setpoint the swarm guard changed
   };
   [[nodiscard]] const DroneStats* stats(std::uint16_t drone_id) const noexcept;
   [[nodiscard]] const AvoidServiceConfig& config() const noexcept { return config_; }
@@ -113,6 +131,14 @@ class AvoidService {
     DroneStats stats;
   };
   Drone& drone(std::uint16_t id);
+  /// Changes a velocity setpoint to keep away from the other drones; true if it did.
+  bool apply_swarm_guard(const idl::DepthFrame& frame, idl::Command* c) const;
+  struct Neighbour {
+    float x_m = 0.0f;
+    float y_m = 0.0f;
+    float yaw_deg = 0.0f;
+  };
+  std::map<std::uint16_t, Neighbour> neighbours_;
   void decide(const idl::DepthFrame& frame, AvoidOutput* out);
   void on_depth_active(Drone& d, const idl::DepthFrame& frame, AvoidOutput* out);
   idl::Command command(Drone& d, std::uint16_t id, idl::CommandMode mode, std::uint64_t now_ns);

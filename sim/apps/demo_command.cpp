@@ -48,6 +48,8 @@ struct DemoArgs {
   std::uint32_t domain = 0;
   std::string out = "tofpilot-demo";
   bool no_monitor = false;
+  std::string positioning = "world";
+  std::string swarm_guard = "on";
 };
 
 std::string num(double v) {
@@ -168,6 +170,8 @@ int run_demo(const DemoArgs& a) {
                                          "--flight-time",
                                          num(flight_s)};
   if (lockstep) avoid_args.emplace_back("--lockstep");
+  avoid_args.emplace_back("--swarm-guard");
+  avoid_args.push_back(a.swarm_guard);
   avoid_args.insert(avoid_args.end(), dds.begin(), dds.end());
   std::vector<std::string> sim_args = {"sim",        "serve",
                                        "--world",    a.world,
@@ -176,6 +180,8 @@ int run_demo(const DemoArgs& a) {
                                        "--duration", num(flight_s),
                                        "--dds",      a.dds,
                                        "--plot",     plot};
+  sim_args.emplace_back("--positioning");
+  sim_args.push_back(a.positioning);
   if (!lockstep) {
     sim_args.emplace_back("--rate");
     sim_args.push_back(num(rate));
@@ -289,6 +295,14 @@ void add_demo_command(CLI::App& app, int* exit_code) {
   cmd->add_option("--out", a->out, "Directory for the plot, the summary and the logs")
       ->capture_default_str();
   cmd->add_flag("--no-monitor", a->no_monitor, "Do not start the ground monitor");
+  cmd->add_option("--positioning", a->positioning,
+                  "flow (flow deck), absolute (Lighthouse-like) or world (the world's)")
+      ->check(CLI::IsMember({"flow", "absolute", "world"}))
+      ->capture_default_str();
+  cmd->add_option("--swarm-guard", a->swarm_guard,
+                  "on: drones keep apart using each other's states; off: the paper policy alone")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   cmd->callback([a, exit_code] { *exit_code = run_demo(*a); });
 }
 

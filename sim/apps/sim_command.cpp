@@ -171,6 +171,8 @@ struct RunArgs {
   double duration = NAN;
   double cruise_height = NAN;
   std::string steering = "world";
+  std::string positioning = "world";
+  std::string swarm_guard = "on";
   std::string plot;
   std::string colour_by = "speed";
   bool json = false;
@@ -187,6 +189,8 @@ int run_run(const RunArgs& a) {
   if (!std::isnan(a.duration)) options.duration_s = a.duration;
   if (!std::isnan(a.cruise_height)) options.cruise_height_m = a.cruise_height;
   if (a.steering != "world") options.steering = a.steering == "on";
+  if (a.positioning != "world") options.absolute_positioning = a.positioning == "absolute";
+  options.swarm_guard = a.swarm_guard == "on";
   options.seed = a.seed;
   options.drones = a.drones;
   options.realistic_sensor = !a.ideal_sensor;
@@ -362,6 +366,7 @@ struct ServeArgs {
   double rate = 0.0;  // 0: lockstep
   double hold_after_s = 0.3;
   double land_after_s = 5.0;
+  std::string positioning = "world";
 };
 
 std::atomic<bool> g_serve_stop{false};
@@ -425,6 +430,7 @@ int run_serve(const ServeArgs& a) {
   options.seed = a.seed;
   options.drones = a.drones;
   if (!std::isnan(a.duration)) options.duration_s = a.duration;
+  if (a.positioning != "world") options.absolute_positioning = a.positioning == "absolute";
   dds::ParticipantConfig dds_config;
   dds_config.vendor = *dds::parse_vendor(a.dds);
   dds_config.domain_id = a.domain;
@@ -579,6 +585,16 @@ void add_commands(CLI::App& app, int* exit_code) {
   run->add_option("--steering", run_args->steering, "on, off or world (the world's setting)")
       ->check(CLI::IsMember({"on", "off", "world"}))
       ->capture_default_str();
+  run->add_option("--positioning", run_args->positioning,
+                  "flow (flow deck: the position drifts), absolute (Lighthouse-like: what "
+                  "swarms need to keep apart) or world (the world's setting)")
+      ->check(CLI::IsMember({"flow", "absolute", "world"}))
+      ->capture_default_str();
+  run->add_option("--swarm-guard", run_args->swarm_guard,
+                  "on: drones keep apart using each other's reported positions; off: the paper "
+                  "policy alone")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   run->add_option("--plot", run_args->plot, "Write an SVG floor plan with the trajectories");
   run->add_option("--colour-by", run_args->colour_by,
                   "Trajectory colour in the plot: speed or time")
@@ -688,6 +704,9 @@ void add_commands(CLI::App& app, int* exit_code) {
       ->add_option("--land-after", serve_args->land_after_s,
                    "Paced: land a held drone after this many s without a setpoint (0 = never)")
       ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  serve->add_option("--positioning", serve_args->positioning, "flow, absolute or world")
+      ->check(CLI::IsMember({"flow", "absolute", "world"}))
       ->capture_default_str();
   serve->add_flag("--json", serve_args->json, "One JSON object per drone on stdout");
   serve->add_option("--plot", serve_args->plot, "Write an SVG floor plan with the trajectories");

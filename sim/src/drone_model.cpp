@@ -314,7 +314,12 @@ void DroneModel::fill_state(idl::DroneState* out) noexcept {
   const Vec2 v_est = estimated_velocity() + Vec2{p_.velocity_noise_mps * rng_.normal(),
                                                  p_.velocity_noise_mps * rng_.normal()};
   const Vec2 v_body = rotate(v_est, -truth_.yaw_rad);
-  out->position_m = {static_cast<float>(est_position_.x), static_cast<float>(est_position_.y),
+  Vec2 reported = est_position_;
+  if (p_.absolute_positioning) {
+    reported = Vec2{truth_.position.x + p_.absolute_position_sigma_m * rng_.normal(),
+                    truth_.position.y + p_.absolute_position_sigma_m * rng_.normal()};
+  }
+  out->position_m = {static_cast<float>(reported.x), static_cast<float>(reported.y),
                      static_cast<float>(truth_.position.z - floor_z_m_)};
   out->velocity_mps = {static_cast<float>(v_est.x), static_cast<float>(v_est.y),
                        static_cast<float>(truth_.vz_mps)};

@@ -9,6 +9,7 @@ onboard::service::AvoidServiceConfig service_config(const PaperControllerConfig&
   s.params = c.params;
   s.steering = c.steering;
   s.flight_time_s = c.flight_time_s;
+  s.swarm.enabled = c.swarm_guard;
   s.auto_takeoff = true;  // the paper's app takes off by itself
   return s;
 }

@@ -19,6 +19,7 @@ PaperControllerConfig make_controller_config(const World& world, const RunOption
       static_cast<float>(options.cruise_height_m.value_or(world.run.cruise_height_m));
   c.steering = options.steering.value_or(world.run.steering);
   c.flight_time_s = options.duration_s.value_or(world.run.duration_s);
+  c.swarm_guard = options.swarm_guard;
   // The core's accel limits and relax steps are per nominal frame period.
   c.params.frame_period_s = static_cast<float>(1.0 / options.tof_rate_hz);
   return c;
@@ -33,6 +34,14 @@ SimConfig make_sim_config(const World& world, const RunOptions& options) {
   config.spawn_offset = options.spawn_offset;
   config.spawn_jitter_m = world.run.spawn_jitter_m;
   config.spawn_yaw_jitter_deg = world.run.spawn_yaw_jitter_deg;
+  config.drone.absolute_positioning =
+      options.absolute_positioning.value_or(world.run.absolute_positioning);
+  if (config.drone.absolute_positioning) {
+    // The estimator fuses the absolute positions too, which keeps its velocity honest: a
+    // quarter of the flow deck's hover drift and braking error.
+    config.drone.drift_sigma_mps *= 0.25;
+    config.drone.brake_error_gain *= 0.25;
+  }
   config.tof.realistic = options.realistic_sensor;
   config.tof.zones_per_side = options.tof_zones_per_side;
   config.tof.rate_hz = options.tof_rate_hz;

@@ -114,7 +114,8 @@ constexpr std::string_view kTopKeys[] = {
     "format",           "name", "description", "floor_z_m", "ceiling_z_m", "floor_material",
     "ceiling_material", "run",  "obstacles",   "people",    "spawns",      "regions"};
 constexpr std::string_view kRunKeys[] = {"vmax_mps",   "steering",       "cruise_height_m",
-                                         "duration_s", "spawn_jitter_m", "spawn_yaw_jitter_deg"};
+                                         "duration_s", "spawn_jitter_m", "spawn_yaw_jitter_deg",
+                                         "positioning"};
 constexpr std::string_view kShapeKeys[] = {"box", "polygon", "cylinder", "wall"};
 constexpr double kMaxMagnitude = 100000.0;  // any number in a world file (m, s, deg, ...)
 constexpr std::string_view kObstacleKeys[] = {"name", "box", "polygon", "cylinder",
@@ -509,6 +510,13 @@ class Parser {
     if (auto v = m.get("duration_s")) r.duration_s = positive(*v);
     if (auto v = m.get("spawn_jitter_m")) r.spawn_jitter_m = non_negative(*v);
     if (auto v = m.get("spawn_yaw_jitter_deg")) r.spawn_yaw_jitter_deg = non_negative(*v);
+    if (auto v = m.get("positioning")) {
+      const std::string s = string_of(*v);
+      if (s != "flow" && s != "absolute") {
+        fail(*v, "must be flow or absolute, got '" + s + "'");
+      }
+      r.absolute_positioning = s == "absolute";
+    }
     return cruise;
   }
 

@@ -16,6 +16,7 @@ run:
   steering: true
   cruise_height_m: 0.6
   duration_s: 120
+  positioning: absolute   # a swarm room: Lighthouse-like positions in one frame
 obstacles:
   # Hall walls: inner faces at x = 0, x = 40, y = 0, y = 40; white, 4 m tall.
   - {name: wall-south, wall: {from: [-0.2, -0.1], to: [40.2, -0.1], thickness: 0.2}, z: [0, 4], material: white}

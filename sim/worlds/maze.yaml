@@ -42,6 +42,11 @@ spawns:
   - {position: [2.0, 4.2], yaw_deg: 180}
   - {position: [3.0, 3.65], yaw_deg: 0}
   - {position: [0.7, 4.25], yaw_deg: 0}
+  # Four more for swarm flights (10 drones), the same clearances.
+  - {position: [5.2, 0.75], yaw_deg: 180}
+  - {position: [5.2, 3.9], yaw_deg: -90}
+  - {position: [1.5, 2.5], yaw_deg: 0}
+  - {position: [4.2, 2.5], yaw_deg: 90}
 regions:
   - name: room
     polygon: [[0, 0], [6, 0], [6, 5], [0, 5], [0, 0]]

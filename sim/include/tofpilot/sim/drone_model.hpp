@@ -17,6 +17,12 @@ namespace tofpilot::sim {
 /// Physical and firmware constants of the model. Defaults: Crazyflie 2.1 with the paper's
 /// 35 g set-up (docs/simulator.md gives the source of each).
 struct DroneParams {
+  /// An absolute positioning system (Lighthouse, UWB, motion capture) in the room: the reported
+  /// position is the true one plus absolute_position_sigma_m of noise. false: flow deck only,
+  /// the reported position drifts with the velocity estimate (the paper's set-up). Swarms
+  /// need it: drones can only keep apart if their positions share one frame.
+  bool absolute_positioning = false;
+  double absolute_position_sigma_m = 0.01;
   double body_radius_m = 0.065;  ///< propeller tips: 92 mm motor diagonal + props
   double body_half_height_m = 0.03;
   double velocity_tau_s = 0.2;  ///< horizontal velocity response

@@ -20,6 +20,7 @@ struct PaperControllerConfig {
   bool steering = true;               ///< false: yaw rate forced to 0 (braking tests)
   /// Flight timer from the first processed frame (the app's ToFly); 0 = none.
   double flight_time_s = 0.0;
+  bool swarm_guard = true;  ///< keep drones apart (AvoidServiceConfig::swarm)
 };
 
 class PaperController final : public Controller {

@@ -22,6 +22,9 @@ struct RunOptions {
   std::optional<double> duration_s;  ///< flight timer (the app's ToFly)
   std::optional<double> cruise_height_m;
   std::optional<bool> steering;
+  /// Absolute positioning (Lighthouse-like) instead of the flow deck; default: the world's.
+  std::optional<bool> absolute_positioning;
+  bool swarm_guard = true;  ///< PaperControllerConfig::swarm_guard
   std::uint64_t seed = 7;
   int drones = 1;
   int spawn_offset = 0;

@@ -90,6 +90,8 @@ struct RunDefaults {
   double duration_s = 60.0;      ///< flight length limit (the drone lands after it)
   double spawn_jitter_m = 0.0;   ///< seeded uniform offset of each spawn, per axis
   double spawn_yaw_jitter_deg = 0.0;
+  /// The room has an absolute positioning system (DroneParams::absolute_positioning).
+  bool absolute_positioning = false;
 };
 
 struct World {
