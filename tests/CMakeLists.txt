@@ -96,3 +96,11 @@ target_compile_definitions(fault_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:tofpil
 add_dependencies(fault_test tofpilot)
 tofpilot_warnings(fault_test)
 tofpilot_add_netns_test(tests_fault_test "dds;netns;faults" $<TARGET_FILE:fault_test>)
+
+# Swarms over DDS (10 drones in the maze, 50 in the hall): no drone-drone collision.
+add_executable(swarm_test swarm_test.cpp)
+target_link_libraries(swarm_test PRIVATE tofpilot::testing_cli GTest::gtest GTest::gtest_main)
+target_compile_definitions(swarm_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:tofpilot>")
+add_dependencies(swarm_test tofpilot)
+tofpilot_warnings(swarm_test)
+tofpilot_add_netns_test(tests_swarm_test "dds;netns;sim;swarm" $<TARGET_FILE:swarm_test>)

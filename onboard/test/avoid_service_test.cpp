@@ -366,5 +366,61 @@ TEST(AvoidService, TwoParticipantsStartingTogetherAgreeOnOneByTheLowerSenderId) 
   EXPECT_TRUE(out_b.commands.empty());
 }
 
+idl::DroneState at(std::uint16_t id, float x, float y, float yaw_deg, std::uint64_t t) {
+  idl::DroneState s = state(id, FlightMode::kFlying, t);
+  s.position_m = {x, y, 0.6f};
+  s.yaw_deg = yaw_deg;
+  return s;
+}
+
+/// An empty view: nothing in range, the core flies on at its shaped speed.
+idl::DepthFrame clear_view(std::uint16_t id, std::uint64_t t) {
+  idl::DepthFrame f = frame(id, t, 1900, 0, 0);
+  return f;
+}
+
+/// The command drone 1 gets after 10 frames with drone 2 placed at (x, y), facing yaw2.
+idl::Command guarded(float x2, float y2, bool guard, float yaw2 = 180.0f) {
+  AvoidServiceConfig config;
+  config.swarm.enabled = guard;
+  AvoidService service(config);
+  AvoidOutput out;
+  idl::Command last{};
+  for (std::uint64_t k = 1; k <= 10; ++k) {
+    out.clear();
+    service.on_state(at(1, 0.0f, 0.0f, 0.0f, k * kFramePeriodNs - 1), &out);
+    service.observe_state(at(2, x2, y2, yaw2, k * kFramePeriodNs - 1));
+    service.on_depth(clear_view(1, k * kFramePeriodNs), &out);
+    if (!out.commands.empty()) last = out.commands.back();
+  }
+  return last;
+}
+
+TEST(AvoidService, SwarmGuardSlowsForADroneAheadAndStopsInsideTheStopDistance) {
+  const idl::Command free = guarded(5.0f, 0.0f, true);  // far away
+  const idl::Command off = guarded(0.9f, 0.0f, false);
+  EXPECT_GT(free.vx_mps, 0.3f);
+  EXPECT_FLOAT_EQ(off.vx_mps, free.vx_mps) << "guard off: the paper policy alone";
+  const idl::Command slowed = guarded(0.9f, 0.0f, true);  // between stop (0.6) and slow (1.2)
+  EXPECT_LT(slowed.vx_mps, 0.6f * free.vx_mps);
+  EXPECT_GT(slowed.vx_mps, 0.0f);
+  const idl::Command stopped = guarded(0.5f, 0.0f, true);
+  EXPECT_FLOAT_EQ(stopped.vx_mps, 0.0f);
+  // Head-on, it turns right (negative yaw rate) to pass, as the other one will.
+  EXPECT_LT(stopped.yaw_rate_dps, free.yaw_rate_dps - 20.0f);
+}
+
+TEST(AvoidService, SwarmGuardTurnsAwayFromTheSideTheOtherDroneIsOn) {
+  const idl::Command free = guarded(5.0f, 0.0f, true);
+  const idl::Command left = guarded(0.6f, 0.5f, true);    // ahead-left
+  const idl::Command right = guarded(0.6f, -0.5f, true);  // ahead-right
+  EXPECT_LT(left.yaw_rate_dps, free.yaw_rate_dps - 10.0f) << "turns right, away";
+  EXPECT_GT(right.yaw_rate_dps, free.yaw_rate_dps + 10.0f) << "turns left, away";
+  // Behind: not this drone's to avoid (the other one has it ahead).
+  const idl::Command behind = guarded(-0.5f, 0.0f, true);
+  EXPECT_FLOAT_EQ(behind.vx_mps, free.vx_mps);
+  EXPECT_FLOAT_EQ(behind.yaw_rate_dps, free.yaw_rate_dps);
+}
+
 }  // namespace
 }  // namespace tofpilot::onboard::service

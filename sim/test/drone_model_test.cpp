@@ -108,6 +108,29 @@ class Flight {
   double t_ = 0.0;
 };
 
+// --- positioning --------------------------------------------------------------------------
+
+TEST(DroneModel, AbsolutePositioningReportsTheTruePositionWhereTheFlowDeckDrifts) {
+  DroneParams flow;  // the default drift and estimate errors
+  DroneParams absolute = flow;
+  absolute.absolute_positioning = true;
+  double flow_error = 0.0;
+  double absolute_error = 0.0;
+  for (const bool abs : {false, true}) {
+    Flight f(abs ? absolute : flow);
+    f.take_off();
+    // Two minutes of flying about: the flow deck's estimate walks away from the truth.
+    for (int leg = 0; leg < 24; ++leg) f.fly(5.0, 1.0, 0.0, leg % 2 == 0 ? 30.0 : -30.0);
+    idl::DroneState s{};
+    f.model().fill_state(&s);
+    const double err = std::hypot(static_cast<double>(s.position_m[0]) - f.truth().position.x,
+                                  static_cast<double>(s.position_m[1]) - f.truth().position.y);
+    (abs ? absolute_error : flow_error) = err;
+  }
+  EXPECT_LT(absolute_error, 0.05) << "noise sigma is 1 cm";
+  EXPECT_GT(flow_error, 4.0 * absolute_error);
+}
+
 // --- take-off, hover, landed rules ----------------------------------------------------------
 
 TEST(DroneModel, StartsLandedOnTheFloor) {

@@ -166,6 +166,15 @@ TEST(WorldLoader, MinimalWorldGetsDefaults) {
   EXPECT_EQ(w.run.duration_s, defaults.duration_s);
   EXPECT_EQ(w.run.spawn_jitter_m, 0.0);
   EXPECT_EQ(w.run.spawn_yaw_jitter_deg, 0.0);
+  EXPECT_FALSE(w.run.absolute_positioning);
+}
+
+TEST(WorldLoader, PositioningIsFlowOrAbsolute) {
+  const std::string head = "format: tofpilot-world/1\nname: p\nrun:\n  positioning: ";
+  const std::string tail = "\nspawns:\n  - position: [0, 0]\n";
+  EXPECT_TRUE(parse_ok(head + "absolute" + tail).run.absolute_positioning);
+  EXPECT_FALSE(parse_ok(head + "flow" + tail).run.absolute_positioning);
+  EXPECT_TRUE(refused(head + "gps" + tail, 4, "run.positioning", "must be flow or absolute"));
 }
 
 TEST(WorldLoader, TopLevelAndRunKeysAreRead) {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 
 namespace tofpilot::testing {
@@ -47,9 +48,14 @@ ChildProcess::~ChildProcess() {
 bool ChildProcess::running() {
   if (exited_ || pid_ <= 0) return false;
   int status = 0;
-  if (waitpid(pid_, &status, WNOHANG) == pid_) {
+  struct rusage usage {};
+  if (wait4(pid_, &status, WNOHANG, &usage) == pid_) {
     exited_ = true;
     exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const auto secs = [](const timeval& t) {
+      return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+    };
+    cpu_s_ = secs(usage.ru_utime) + secs(usage.ru_stime);
   }
   return !exited_;
 }

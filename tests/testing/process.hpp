@@ -27,6 +27,8 @@ class ChildProcess {
   /// Waits up to `limit` for the exit; true if it exited. exit_code(): -1 if killed by a signal.
   bool wait_for_exit(std::chrono::milliseconds limit);
   [[nodiscard]] int exit_code() const noexcept { return exit_code_; }
+  /// User + system CPU time the process used, known once it has exited (0 before).
+  [[nodiscard]] double cpu_seconds() const noexcept { return cpu_s_; }
   /// The log so far.
   [[nodiscard]] std::string log() const;
 
@@ -34,6 +36,7 @@ class ChildProcess {
   int pid_ = -1;
   bool exited_ = false;
   int exit_code_ = -1;
+  double cpu_s_ = 0.0;
   std::filesystem::path log_;
 };
 
