@@ -104,3 +104,7 @@ target_compile_definitions(swarm_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:tofpil
 add_dependencies(swarm_test tofpilot)
 tofpilot_warnings(swarm_test)
 tofpilot_add_netns_test(tests_swarm_test "dds;netns;sim;swarm" $<TARGET_FILE:swarm_test>)
+
+# `tofpilot bench loop` end to end, small.
+tofpilot_add_netns_test(tests_bench_loop_smoke_test "dds;netns;bench"
+                        ${CMAKE_CURRENT_SOURCE_DIR}/bench_loop_smoke_test.sh $<TARGET_FILE:tofpilot>)

@@ -13,5 +13,7 @@ namespace tofpilot::sim::cli {
 void add_commands(CLI::App& app, int* exit_code);
 /// Adds `demo`: sim serve, avoid and ground monitor as separate processes.
 void add_demo_command(CLI::App& app, int* exit_code);
+/// Adds `bench loop` (needs `bench`, from the DDS commands, to exist).
+void add_loop_bench(CLI::App& app, int* exit_code);
 
 }  // namespace tofpilot::sim::cli
