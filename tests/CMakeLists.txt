@@ -108,3 +108,8 @@ tofpilot_add_netns_test(tests_swarm_test "dds;netns;sim;swarm" $<TARGET_FILE:swa
 # `tofpilot bench loop` end to end, small.
 tofpilot_add_netns_test(tests_bench_loop_smoke_test "dds;netns;bench"
                         ${CMAKE_CURRENT_SOURCE_DIR}/bench_loop_smoke_test.sh $<TARGET_FILE:tofpilot>)
+
+# Several hosts: sim, avoid and ground in their own namespaces over veth links (LAN scope and
+# the Fast DDS discovery server): the flight equals the loopback one.
+tofpilot_add_netns_test(tests_multihost_test "dds;netns;multihost"
+                        ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.sh $<TARGET_FILE:tofpilot>)

@@ -66,9 +66,10 @@ std::size_t AvoidParticipant::spin_once(std::chrono::milliseconds timeout) {
       out_.warnings.push_back("no depth publisher any more (simulator or bridge gone): " +
                               std::to_string(service_.drone_count()) +
                               " drone(s) without frames; waiting for one");
-    } else if (depth_publishers_ == 0 && frames_ + frames_in_.size() > 0) {
+    } else if (lost_publishers_) {
       out_.warnings.push_back("a depth publisher is back");
     }
+    lost_publishers_ = publishers == 0;
     depth_publishers_ = publishers;
   }
   for (const auto& c : out_.commands) command_->write(c);

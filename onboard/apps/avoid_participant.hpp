@@ -57,6 +57,7 @@ class AvoidParticipant {
   service::AvoidOutput out_;
   std::uint64_t frames_ = 0;
   std::uint32_t depth_publishers_ = 0;  // matched DepthFrame writers at the last spin
+  bool lost_publishers_ = false;        // they all went away (reported)
 };
 
 }  // namespace tofpilot::onboard::cli

@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# Several hosts: the simulator, the avoidance participant and the ground station each in a
+# network namespace of its own, joined by veth links to a bridge in a private test network
+# (10.77.0.0/24) this test makes inside its own namespace. They find each other (1) with the
+# LAN scope (the vendors' multicast discovery, Fast DDS and Cyclone DDS mixed) and (2) through
+# the Fast DDS discovery server on the bridge host. Each flight must equal the loopback one
+# (`tofpilot sim run`, byte-identical JSON). Fast DDS is held to UDP (no shared memory), so the
+# data really crosses the links. Runs inside tools/netns-run; needs root or user namespaces.
+# Usage: multihost_test.sh <tofpilot>
+set -euo pipefail
+tofpilot="$(readlink -f "$1")"
+work="$(mktemp -d)"
+holders=()
+bg=()
+cleanup() {
+  for p in "${bg[@]}" "${holders[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; for f in "$work"/*.log; do echo "--- $f" >&2; tail -5 "$f" >&2; done; exit 1; }
+
+# The test network: a bridge here (the "switch", 10.77.0.254) and one namespace per host.
+ip link add br0 type bridge
+ip addr add 10.77.0.254/24 dev br0
+ip link set br0 up
+host_ns=()
+for i in 1 2 3; do
+  unshare -n sleep 600 &
+  holders+=($!)
+  pid=$!
+  for _ in $(seq 1 50); do [ "$(readlink /proc/$pid/ns/net)" != "$(readlink /proc/self/ns/net)" ] && break; sleep 0.02; done
+  ip link add "vh$i" type veth peer name eth0 netns "$pid"
+  ip link set "vh$i" master br0
+  ip link set "vh$i" up
+  nsenter -t "$pid" -n sh -c "ip link set lo up; ip addr add 10.77.0.$i/24 dev eth0; ip link set eth0 up; ip route add default dev eth0"
+  host_ns+=("$pid")
+done
+# Foreground only: a function run with & would be a subshell, and signals to it would not reach
+# the participant (background runs call nsenter directly, which execs the participant).
+on_host() { local h="$1"; shift; nsenter -t "${host_ns[$h]}" -n "$@"; }
+# Each host has its own address and nothing else but loopback (a broken set-up is not a DDS
+# failure).
+for h in 0 1 2; do
+  addrs="$(on_host $h ip -o -4 addr show | awk '{print $4}' | sort | tr '\n' ' ')"
+  [ "$addrs" = "10.77.0.$((h + 1))/24 127.0.0.1/8 " ] || fail "host $((h + 1)) has addresses: $addrs"
+done
+
+cat >"$work/udp.xml" <<'XML'
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+  <transport_descriptors><transport_descriptor>
+    <transport_id>udp</transport_id><type>UDPv4</type>
+  </transport_descriptor></transport_descriptors>
+  <participant profile_name="lan_udp_only" is_default_profile="true"><rtps>
+    <useBuiltinTransports>false</useBuiltinTransports>
+    <userTransports><transport_id>udp</transport_id></userTransports>
+  </rtps></participant>
+</profiles></dds>
+XML
+sed 's|<address>127.0.0.1</address><port>11811</port>|<address>10.77.0.254</address><port>11811</port>|; s|<interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>||' \
+  "$(dirname "$0")/../docs/examples/discovery_server_client.xml" >"$work/client.xml"
+grep -q 10.77.0.254 "$work/client.xml" || fail "could not point the client profile at the server"
+
+"$tofpilot" sim run --world wall --duration 12 --seed 11 --json >"$work/loopback.json"
+
+# fly <label> <profile> <sim vendor> <avoid vendor>
+fly() {
+  local label="$1" profile="$2" sim_dds="$3" avoid_dds="$4"
+  export FASTRTPS_DEFAULT_PROFILES_FILE="$profile"
+  nsenter -t "${host_ns[1]}" -n "$tofpilot" avoid --lockstep --network lan --dds "$avoid_dds" --steering off \
+    --flight-time 12 >"$work/$label-avoid.log" 2>&1 &
+  local avoid=$!
+  bg+=($avoid)
+  nsenter -t "${host_ns[2]}" -n "$tofpilot" ground monitor --network lan --interval 0.5 --duration 60 --json \
+    >"$work/$label-ground.json" 2>"$work/$label-ground.log" &
+  local ground=$!
+  bg+=($ground)
+  on_host 0 timeout 120 "$tofpilot" sim serve --world wall --duration 12 --seed 11 --network lan \
+    --dds "$sim_dds" --wait-peer 30 --json >"$work/$label.json" 2>"$work/$label-sim.log" ||
+    fail "$label: sim serve failed"
+  kill -INT "$avoid" "$ground"; wait "$avoid" || true; wait "$ground" || true
+  cmp -s "$work/loopback.json" "$work/$label.json" ||
+    { diff "$work/loopback.json" "$work/$label.json" >&2 || true; fail "$label: flight differs from loopback"; }
+  # The ground host saw the drone's states (the lockstep flight takes a fraction of a second).
+  local states
+  states="$(tail -n 1 "$work/$label-ground.json" | grep -o '"state":{"rate_hz":[0-9.]*,"age_s":[0-9.null]*,"count":[0-9]*' | grep -o '[0-9]*$' || true)"
+  [ -n "$states" ] && [ "$states" -ge 100 ] || fail "$label: the ground host saw ${states:-no} states of drone 1"
+  echo "ok: $label: sim on 10.77.0.1 ($sim_dds), avoid on 10.77.0.2 ($avoid_dds), ground on 10.77.0.3 ($states states): flight = loopback"
+}
+
+fly lan-fastdds "$work/udp.xml" fastdds fastdds
+fly lan-mixed "$work/udp.xml" fastdds cyclone
+
+# The discovery server on the bridge host; every participant is its client (Fast DDS only).
+fast-discovery-server -i 0 -l 10.77.0.254 -p 11811 >"$work/server.log" 2>&1 &
+server=$!
+bg+=($server)
+fly discovery-server "$work/client.xml" fastdds fastdds
+kill "$server"; wait "$server" 2>/dev/null || true
+echo "ok: 3 multi-host flights equal the loopback flight"
