@@ -5,7 +5,7 @@
 # (10.77.0.0/24) this test makes inside its own namespace. They find each other (1) with the
 # LAN scope (the vendors' multicast discovery, Fast DDS and Cyclone DDS mixed) and (2) through
 # the Fast DDS discovery server on the bridge host. Each flight must equal the loopback one
-# (`tofpilot sim run`, byte-identical JSON). Fast DDS is held to UDP (no shared memory), so the
+# (`tofpilot sim run`, byte-identical JSON). Fast DDS is held to UDP by docker/fastdds_udp.xml (no shared memory), so the
 # data really crosses the links. Runs inside tools/netns-run; needs root or user namespaces.
 # Usage: multihost_test.sh <tofpilot>
 set -euo pipefail
@@ -47,20 +47,9 @@ for h in 0 1 2; do
   [ "$addrs" = "10.77.0.$((h + 1))/24 127.0.0.1/8 " ] || fail "host $((h + 1)) has addresses: $addrs"
 done
 
-cat >"$work/udp.xml" <<'XML'
-<?xml version="1.0" encoding="UTF-8"?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
-  <transport_descriptors><transport_descriptor>
-    <transport_id>udp</transport_id><type>UDPv4</type>
-  </transport_descriptor></transport_descriptors>
-  <participant profile_name="lan_udp_only" is_default_profile="true"><rtps>
-    <useBuiltinTransports>false</useBuiltinTransports>
-    <userTransports><transport_id>udp</transport_id></userTransports>
-  </rtps></participant>
-</profiles></dds>
-XML
+udp_profile="$(readlink -f "$(dirname "$0")/../docker/fastdds_udp.xml")"  # the containers' profile
 sed 's|<address>127.0.0.1</address><port>11811</port>|<address>10.77.0.254</address><port>11811</port>|; s|<interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>||' \
-  "$(dirname "$0")/../docs/examples/discovery_server_client.xml" >"$work/client.xml"
+  "$(readlink -f "$(dirname "$0")/../docs/examples/discovery_server_client.xml")" >"$work/client.xml"
 grep -q 10.77.0.254 "$work/client.xml" || fail "could not point the client profile at the server"
 
 "$tofpilot" sim run --world wall --duration 12 --seed 11 --json >"$work/loopback.json"
@@ -90,8 +79,8 @@ fly() {
   echo "ok: $label: sim on 10.77.0.1 ($sim_dds), avoid on 10.77.0.2 ($avoid_dds), ground on 10.77.0.3 ($states states): flight = loopback"
 }
 
-fly lan-fastdds "$work/udp.xml" fastdds fastdds
-fly lan-mixed "$work/udp.xml" fastdds cyclone
+fly lan-fastdds "$udp_profile" fastdds fastdds
+fly lan-mixed "$udp_profile" fastdds cyclone
 
 # The discovery server on the bridge host; every participant is its client (Fast DDS only).
 fast-discovery-server -i 0 -l 10.77.0.254 -p 11811 >"$work/server.log" 2>&1 &
