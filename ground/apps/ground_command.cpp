@@ -16,6 +16,7 @@
 
 #include "commands.hpp"
 
+#include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/ground/station.hpp"
 
 namespace tofpilot::ground::cli {
@@ -28,28 +29,13 @@ constexpr int kExitRuntime = 1;
 std::atomic<bool> g_stop{false};
 extern "C" void on_ground_signal(int) { g_stop = true; }
 
-struct CommonArgs {
-  std::string dds = "fastdds";
-  std::uint32_t domain = 0;
-  std::string network = "localhost";
-};
+using CommonArgs = dds::DdsCliOptions;
 
-void add_common(CLI::App* cmd, CommonArgs* a) {
-  cmd->add_option("--dds", a->dds, "DDS vendor")
-      ->check(CLI::IsMember({"fastdds", "cyclone"}))
-      ->capture_default_str();
-  cmd->add_option("--domain", a->domain, "DDS domain id")->capture_default_str();
-  cmd->add_option("--network", a->network, "localhost (default) or lan")
-      ->check(CLI::IsMember({"localhost", "lan"}))
-      ->capture_default_str();
-}
+void add_common(CLI::App* cmd, CommonArgs* a) { dds::add_dds_options(cmd, a); }
 
 StationConfig station_config(const CommonArgs& a) {
   StationConfig c;
-  c.dds.vendor = *dds::parse_vendor(a.dds);
-  c.dds.domain_id = a.domain;
-  c.dds.scope = a.network == "lan" ? dds::NetworkScope::kLan : dds::NetworkScope::kLocalhost;
-  c.dds.name = "tofpilot ground";
+  c.dds = a.participant_config("tofpilot ground");
   return c;
 }
 
@@ -241,8 +227,7 @@ int run_command(const CommandArgs& a, idl::CommandMode mode) {
       std::cerr << "error: ground " << verb << ": "
                 << (a.all ? std::string("no drone heard")
                           : "drone " + std::to_string(a.drone) + " not heard")
-                << " within " << fixed(a.wait_s, 1) << " s on " << a.common.dds << " domain "
-                << a.common.domain << " (" << a.common.network << ")\n";
+                << " within " << fixed(a.wait_s, 1) << " s on " << a.common.describe() << "\n";
       return kExitRuntime;
     }
     if (a.all) {

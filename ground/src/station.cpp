@@ -338,8 +338,7 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
       out.push_back(o);
     }
   }
-  const auto sent = Clock::now();
-  for (const std::uint16_t id : targets) {
+  const auto send = [&](std::uint16_t id) {
     idl::Command c{};
     c.drone_id = id;
     c.mode = mode;
@@ -351,9 +350,21 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
                                                 .count());
     c.z_m = height_m;
     m.command_writer->write(c);
-  }
-  std::unique_lock<std::mutex> lock(m.mutex);
+  };
+  const auto send_unconfirmed = [&] {
+    for (const CommandOutcome& o : out) {
+      if (!o.confirmed) send(o.drone_id);
+    }
+  };
+  const auto sent = Clock::now();
+  send_unconfirmed();
+  // Sent again every 100 ms until a state shows it: a reader that this writer matched a moment
+  // ago may not have matched it back yet and drop the first sample. The commands are
+  // idempotent (take-off acts only on a landed drone, land and stop only on a flying one).
+  constexpr auto kResendEvery = std::chrono::milliseconds(100);
+  auto next_resend = sent + kResendEvery;
   const auto deadline = sent + timeout;
+  std::unique_lock<std::mutex> lock(m.mutex);
   for (;;) {
     bool pending = false;
     for (CommandOutcome& o : out) {
@@ -372,7 +383,8 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
       pending = true;
     }
     if (!pending) break;
-    if (m.state_changed.wait_until(lock, deadline) == std::cv_status::timeout) {
+    const auto now = Clock::now();
+    if (now >= deadline) {
       for (CommandOutcome& o : out) {
         if (!o.confirmed) {
           o.detail = "no state showing it within " +
@@ -381,6 +393,14 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
       }
       break;
     }
+    if (now >= next_resend) {
+      lock.unlock();
+      send_unconfirmed();
+      lock.lock();
+      next_resend += kResendEvery;
+      continue;
+    }
+    m.state_changed.wait_until(lock, std::min(deadline, next_resend));
   }
   return out;
 }

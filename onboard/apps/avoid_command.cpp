@@ -13,6 +13,8 @@
 #include "avoid_participant.hpp"
 #include "commands.hpp"
 
+#include "tofpilot/dds/cli_options.hpp"
+
 namespace tofpilot::onboard::cli {
 namespace {
 
@@ -28,9 +30,7 @@ std::string sender_hex(std::uint32_t sender) {
 struct AvoidArgs {
   std::string drones = "all";
   std::string policy = "paper";
-  std::string dds = "fastdds";
-  std::uint32_t domain = 0;
-  std::string network = "localhost";
+  dds::DdsCliOptions dds;
   float vmax = 1.0f;
   float cruise_height = 0.6f;
   std::string steering = "on";
@@ -64,10 +64,7 @@ int run_avoid(const AvoidArgs& a) {
               << "' is not a drone id 0-65535 (all, or e.g. 1,2,5)\n";
     return 2;
   }
-  options.dds.vendor = *dds::parse_vendor(a.dds);
-  options.dds.domain_id = a.domain;
-  options.dds.scope = a.network == "lan" ? dds::NetworkScope::kLan : dds::NetworkScope::kLocalhost;
-  options.dds.name = "tofpilot avoid";
+  options.dds = a.dds.participant_config("tofpilot avoid");
   options.service.params.max_vx_mps = a.vmax;
   options.service.params.default_height_m = a.cruise_height;
   options.service.steering = a.steering == "on";
@@ -80,8 +77,8 @@ int run_avoid(const AvoidArgs& a) {
   std::signal(SIGTERM, on_avoid_signal);
   try {
     AvoidParticipant participant(options, &std::cerr);
-    std::cerr << "tofpilot avoid: " << a.dds << ", domain " << a.domain << ", " << a.network
-              << ", drones " << a.drones << (a.lockstep ? ", lockstep acks" : "") << ", sender "
+    std::cerr << "tofpilot avoid: " << a.dds.describe() << ", drones " << a.drones
+              << (a.lockstep ? ", lockstep acks" : "") << ", sender "
               << sender_hex(participant.service().config().sender) << "\n";
     participant.run(g_stop);
     std::cerr << "tofpilot avoid: stopped after " << participant.frames_handled()
@@ -108,13 +105,7 @@ void add_avoid_command(CLI::App& app, int* exit_code) {
   cmd->add_option("--policy", args->policy, "Avoidance policy")
       ->check(CLI::IsMember({"paper"}))
       ->capture_default_str();
-  cmd->add_option("--dds", args->dds, "DDS vendor")
-      ->check(CLI::IsMember({"fastdds", "cyclone"}))
-      ->capture_default_str();
-  cmd->add_option("--domain", args->domain, "DDS domain id")->capture_default_str();
-  cmd->add_option("--network", args->network, "localhost (default) or lan")
-      ->check(CLI::IsMember({"localhost", "lan"}))
-      ->capture_default_str();
+  dds::add_dds_options(cmd, &args->dds);
   cmd->add_option("--vmax", args->vmax, "Maximum forward speed in m/s")
       ->check(CLI::Range(0.05f, 5.0f))
       ->capture_default_str();

@@ -4,7 +4,6 @@
 // bare echo (`tofpilot bench dds-pong`) measured in the same run: what the avoidance
 // participant adds on top of DDS. (2) CPU per drone of `tofpilot avoid` and `tofpilot sim serve
 // --realtime` at 1, 10 and 50 drones, from /proc of the two processes.
-#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -24,6 +23,7 @@
 #include <sys/wait.h>
 
 #include "commands.hpp"
+#include "spawn_self.hpp"
 
 #include "tofpilot/dds/participant.hpp"
 
@@ -43,22 +43,7 @@ struct LoopOptions {
 };
 
 pid_t spawn_quiet(const std::vector<std::string>& args) {
-  std::vector<std::string> a{"tofpilot"};
-  a.insert(a.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : a) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int null = open("/dev/null", O_RDWR);
-    dup2(null, STDIN_FILENO);
-    dup2(null, STDOUT_FILENO);
-    dup2(null, STDERR_FILENO);
-    execv("/proc/self/exe", argv.data());
-    _exit(127);
-  }
-  if (pid < 0) throw dds::DdsError("fork failed");
-  return pid;
+  return spawn_self(args, "/dev/null", "/dev/null");
 }
 
 void stop(pid_t pid) {

@@ -3,7 +3,6 @@
 // simulator (`sim serve`), the avoidance participant (`avoid`) and the ground station
 // (`ground monitor`), knowing each other only through the DDS topics. Flies to the end, stops
 // everything cleanly, prints the summary and writes the SVG plot. Ctrl-C stops every child.
-#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -11,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -25,6 +23,7 @@
 #include <sys/wait.h>
 
 #include "commands.hpp"
+#include "spawn_self.hpp"
 
 #include "tofpilot/sim/world.hpp"
 
@@ -68,27 +67,7 @@ struct Child {
 
 Child spawn(const std::string& name, const std::vector<std::string>& args,
             const std::string& stdout_path, const std::string& stderr_path) {
-  std::vector<std::string> argv_s{"tofpilot"};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed for " + name + ": " + std::strerror(errno));
-  if (pid == 0) {
-    const auto redirect = [](const std::string& path, int fd) {
-      if (path.empty()) return;
-      const int f = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (f < 0) _exit(126);
-      dup2(f, fd);
-      close(f);
-    };
-    redirect(stdout_path, STDOUT_FILENO);
-    redirect(stderr_path, STDERR_FILENO);
-    execv("/proc/self/exe", argv.data());
-    _exit(127);
-  }
-  return Child{name, pid, 0, false};
+  return Child{name, spawn_self(args, stdout_path, stderr_path), 0, false};
 }
 
 bool poll_child(Child* c) {
@@ -210,6 +189,9 @@ int run_demo(const DemoArgs& a) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
+  for (const char* f : {"/avoid.log", "/ground.log", "/sim.log", "/summary.txt"}) {
+    std::filesystem::remove(out + f, ec);  // fresh logs (children append)
+  }
   std::vector<Child> children;
   try {
     children.push_back(spawn("avoid", avoid_args, out + "/avoid.log", out + "/avoid.log"));

@@ -23,6 +23,7 @@
 #include "dds_lockstep.hpp"
 #include "dds_paced.hpp"
 
+#include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/plot.hpp"
 #include "tofpilot/sim/runner.hpp"
@@ -355,9 +356,7 @@ struct ServeArgs {
   int drones = 1;
   std::uint64_t seed = 7;
   double duration = NAN;
-  std::string dds = "fastdds";
-  std::uint32_t domain = 0;
-  std::string network = "localhost";
+  dds::DdsCliOptions dds;
   bool no_takeoff = false;
   double wait_peer_s = 10.0;
   bool json = false;
@@ -431,11 +430,7 @@ int run_serve(const ServeArgs& a) {
   options.drones = a.drones;
   if (!std::isnan(a.duration)) options.duration_s = a.duration;
   if (a.positioning != "world") options.absolute_positioning = a.positioning == "absolute";
-  dds::ParticipantConfig dds_config;
-  dds_config.vendor = *dds::parse_vendor(a.dds);
-  dds_config.domain_id = a.domain;
-  dds_config.scope = a.network == "lan" ? dds::NetworkScope::kLan : dds::NetworkScope::kLocalhost;
-  dds_config.name = "tofpilot sim serve";
+  const dds::ParticipantConfig dds_config = a.dds.participant_config("tofpilot sim serve");
   const double rate = a.realtime ? 1.0 : a.rate;
   g_serve_stop = false;
   std::signal(SIGINT, on_serve_signal);
@@ -451,7 +446,7 @@ int run_serve(const ServeArgs& a) {
       DdsLockstepController link(link_options);
       SimTopicWriters topics(link.participant());
       std::cerr << "tofpilot sim serve: " << world.name << ", " << a.drones << " drone(s), "
-                << a.dds << " domain " << a.domain << ", lockstep; waiting for an avoidance "
+                << a.dds.describe() << ", lockstep; waiting for an avoidance "
                 << "participant (tofpilot avoid --lockstep)\n";
       if (!link.wait_for_peer(std::chrono::milliseconds(static_cast<long>(a.wait_peer_s * 1000)))) {
         std::cerr
@@ -497,7 +492,7 @@ int run_serve(const ServeArgs& a) {
       DdsPacedController link(*participant, paced);
       SimTopicWriters topics(*participant);
       std::cerr << "tofpilot sim serve: " << world.name << ", " << a.drones << " drone(s), "
-                << a.dds << " domain " << a.domain << ", " << fixed(rate, rate < 10 ? 1 : 0)
+                << a.dds.describe() << ", " << fixed(rate, rate < 10 ? 1 : 0)
                 << "x real time; deadman hold after " << fixed(a.hold_after_s, 1)
                 << " s, land after " << fixed(a.land_after_s, 1) << " s\n";
       Simulation sim(world, config, &link);
@@ -675,13 +670,7 @@ void add_commands(CLI::App& app, int* exit_code) {
       ->add_option("--duration", serve_args->duration,
                    "Flight time in s; the run ends 20 s later (default: the world's)")
       ->check(CLI::Range(1.0, 86400.0));
-  serve->add_option("--dds", serve_args->dds, "DDS vendor")
-      ->check(CLI::IsMember({"fastdds", "cyclone"}))
-      ->capture_default_str();
-  serve->add_option("--domain", serve_args->domain, "DDS domain id")->capture_default_str();
-  serve->add_option("--network", serve_args->network, "localhost (default) or lan")
-      ->check(CLI::IsMember({"localhost", "lan"}))
-      ->capture_default_str();
+  dds::add_dds_options(serve, &serve_args->dds);
   serve->add_flag("--no-takeoff", serve_args->no_takeoff,
                   "Do not take the drones off at the start (the ground or avoid does)");
   serve

@@ -287,16 +287,15 @@ idl::FlightMode flight_mode_of(DronePhase phase) noexcept {
 
 }  // namespace
 
-void DroneModel::fill_truth(idl::DroneState* out) const noexcept {
+void DroneModel::fill_common(idl::DroneState* out, Vec2 position, Vec2 velocity) const noexcept {
   out->flight_mode = flight_mode_of(phase_);
   const double volts = battery_v();
   out->battery_state =
       volts < p_.low_voltage_v ? idl::BatteryState::kLowPower : idl::BatteryState::kOnBattery;
-  const Vec2 v_body = rotate(truth_.velocity_mps, -truth_.yaw_rad);
-  out->position_m = {static_cast<float>(truth_.position.x), static_cast<float>(truth_.position.y),
+  const Vec2 v_body = rotate(velocity, -truth_.yaw_rad);
+  out->position_m = {static_cast<float>(position.x), static_cast<float>(position.y),
                      static_cast<float>(truth_.position.z - floor_z_m_)};
-  out->velocity_mps = {static_cast<float>(truth_.velocity_mps.x),
-                       static_cast<float>(truth_.velocity_mps.y),
+  out->velocity_mps = {static_cast<float>(velocity.x), static_cast<float>(velocity.y),
                        static_cast<float>(truth_.vz_mps)};
   out->body_velocity_mps = {static_cast<float>(v_body.x), static_cast<float>(v_body.y),
                             static_cast<float>(truth_.vz_mps)};
@@ -306,29 +305,20 @@ void DroneModel::fill_truth(idl::DroneState* out) const noexcept {
   out->battery_v = static_cast<float>(volts);
 }
 
+void DroneModel::fill_truth(idl::DroneState* out) const noexcept {
+  fill_common(out, {truth_.position.x, truth_.position.y}, truth_.velocity_mps);
+}
+
 void DroneModel::fill_state(idl::DroneState* out) noexcept {
-  out->flight_mode = flight_mode_of(phase_);
-  const double volts = battery_v();
-  out->battery_state =
-      volts < p_.low_voltage_v ? idl::BatteryState::kLowPower : idl::BatteryState::kOnBattery;
+  // The draws in this order (velocity noise, then position noise), as they always were.
   const Vec2 v_est = estimated_velocity() + Vec2{p_.velocity_noise_mps * rng_.normal(),
                                                  p_.velocity_noise_mps * rng_.normal()};
-  const Vec2 v_body = rotate(v_est, -truth_.yaw_rad);
   Vec2 reported = est_position_;
   if (p_.absolute_positioning) {
     reported = Vec2{truth_.position.x + p_.absolute_position_sigma_m * rng_.normal(),
                     truth_.position.y + p_.absolute_position_sigma_m * rng_.normal()};
   }
-  out->position_m = {static_cast<float>(reported.x), static_cast<float>(reported.y),
-                     static_cast<float>(truth_.position.z - floor_z_m_)};
-  out->velocity_mps = {static_cast<float>(v_est.x), static_cast<float>(v_est.y),
-                       static_cast<float>(truth_.vz_mps)};
-  out->body_velocity_mps = {static_cast<float>(v_body.x), static_cast<float>(v_body.y),
-                            static_cast<float>(truth_.vz_mps)};
-  out->roll_deg = static_cast<float>(rad_to_deg(truth_.roll_rad));
-  out->pitch_deg = static_cast<float>(rad_to_deg(truth_.pitch_rad));
-  out->yaw_deg = static_cast<float>(rad_to_deg(truth_.yaw_rad));
-  out->battery_v = static_cast<float>(volts);
+  fill_common(out, reported, v_est);
 }
 
 }  // namespace tofpilot::sim

@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "message_json.hpp"
 
+#include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/dds/participant.hpp"
 
 namespace tofpilot::dds::cli {
@@ -33,32 +34,12 @@ void install_signal_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 
-struct CommonOptions {
-  std::string dds = "fastdds";
-  std::uint32_t domain = 0;
-  std::string network = "localhost";
-};
+using CommonOptions = DdsCliOptions;
 
-void add_common(CLI::App* cmd, CommonOptions* o) {
-  cmd->add_option("--dds", o->dds, "DDS vendor")
-      ->check(CLI::IsMember({"fastdds", "cyclone"}))
-      ->default_str("fastdds");
-  cmd->add_option("--domain", o->domain, "DDS domain id")->default_str("0");
-  cmd->add_option("--network", o->network,
-                  "localhost: unicast on 127.0.0.1 only (default); lan: the vendor's ordinary "
-                  "discovery, or its profile file (FASTRTPS_DEFAULT_PROFILES_FILE / "
-                  "CYCLONEDDS_URI)")
-      ->check(CLI::IsMember({"localhost", "lan"}))
-      ->default_str("localhost");
-}
+void add_common(CLI::App* cmd, CommonOptions* o) { add_dds_options(cmd, o); }
 
 std::unique_ptr<Participant> make_participant(const CommonOptions& o, const char* role) {
-  ParticipantConfig c;
-  c.vendor = *parse_vendor(o.dds);
-  c.domain_id = o.domain;
-  c.scope = o.network == "lan" ? NetworkScope::kLan : NetworkScope::kLocalhost;
-  c.name = std::string("tofpilot topic ") + role;
-  return Participant::create(c);
+  return Participant::create(o.participant_config(std::string("tofpilot topic ") + role));
 }
 
 idl::TopicInfo resolve_topic(const std::string& name) {

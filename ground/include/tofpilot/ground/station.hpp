@@ -87,7 +87,8 @@ class GroundStation {
 
   /// Sends `mode` (source 0, the ground) to every drone in `targets` at once, then waits up to
   /// `timeout` for each drone's state to show the effect: take-off -> taking off or flying;
-  /// land -> landing or landed; emergency stop -> anything but flying or taking off.
+  /// land -> landing or landed; emergency stop -> anything but flying or taking off. Resent
+  /// every 100 ms to the drones that have not shown it yet; latency counts from the first send.
   std::vector<CommandOutcome> command(const std::vector<std::uint16_t>& targets,
                                       idl::CommandMode mode, float height_m,
                                       std::chrono::milliseconds timeout);

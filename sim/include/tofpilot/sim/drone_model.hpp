@@ -131,6 +131,8 @@ class DroneModel {
   [[nodiscard]] double setpoint_z_m() const noexcept { return z_sp_; }
 
  private:
+  /// Everything of a DroneState but seq and stamp, from the given position and velocity.
+  void fill_common(idl::DroneState* out, Vec2 position, Vec2 velocity) const noexcept;
   DroneParams p_;
   Rng rng_;
   double floor_z_m_;
