@@ -72,10 +72,14 @@ fly() {
   kill -INT "$avoid" "$ground"; wait "$avoid" || true; wait "$ground" || true
   cmp -s "$work/loopback.json" "$work/$label.json" ||
     { diff "$work/loopback.json" "$work/$label.json" >&2 || true; fail "$label: flight differs from loopback"; }
-  # The ground host saw the drone's states (the lockstep flight takes a fraction of a second).
-  local states
-  states="$(tail -n 1 "$work/$label-ground.json" | grep -o '"state":{"rate_hz":[0-9.]*,"age_s":[0-9.null]*,"count":[0-9]*' | grep -o '[0-9]*$' || true)"
-  [ -n "$states" ] && [ "$states" -ge 100 ] || fail "$label: the ground host saw ${states:-no} states of drone 1"
+  # The ground host saw the drone's states, the last one landed (the lockstep flight takes a
+  # fraction of a second, so how many it saw depends on when it joined; states are
+  # transient-local, so even a late joiner gets the last).
+  local states last
+  last="$(tail -n 1 "$work/$label-ground.json")"
+  states="$(grep -o '"state":{"rate_hz":[0-9.]*,"age_s":[0-9.null]*,"count":[0-9]*' <<<"$last" | grep -o '[0-9]*$' || true)"
+  [ -n "$states" ] && [ "$states" -ge 1 ] || fail "$label: the ground host saw no state of drone 1"
+  grep -q '"drone_id":1,"mode":"landed"' <<<"$last" || fail "$label: the ground host did not see drone 1 land: $last"
   echo "ok: $label: sim on 10.77.0.1 ($sim_dds), avoid on 10.77.0.2 ($avoid_dds), ground on 10.77.0.3 ($states states): flight = loopback"
 }
 
