@@ -95,7 +95,14 @@ target_link_libraries(fault_test PRIVATE tofpilot::ground tofpilot::testing_cli 
 target_compile_definitions(fault_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:tofpilot>")
 add_dependencies(fault_test tofpilot)
 tofpilot_warnings(fault_test)
-tofpilot_add_netns_test(tests_fault_test "dds;netns;faults" $<TARGET_FILE:fault_test>)
+tofpilot_add_netns_test(tests_fault_test "dds;netns;faults" $<TARGET_FILE:fault_test>
+                        --gtest_filter=-*Within100Ms)
+# The emergency stop's 100 ms is a timing bound: alone on the machine, and not under the
+# sanitizers (whose slowdown is not the system's; the stop itself is covered there by
+# ground_station_test).
+tofpilot_add_netns_test(tests_estop_latency_test "dds;netns;faults;timing"
+                        $<TARGET_FILE:fault_test> --gtest_filter=*Within100Ms)
+set_tests_properties(tests_estop_latency_test PROPERTIES RUN_SERIAL TRUE)
 
 # Swarms over DDS (10 drones in the maze, 50 in the hall): no drone-drone collision.
 add_executable(swarm_test swarm_test.cpp)

@@ -67,7 +67,7 @@ fly() {
   local ground=$!
   bg+=($ground)
   on_host 0 timeout 120 "$tofpilot" sim serve --world wall --duration 12 --seed 11 --network lan \
-    --dds "$sim_dds" --wait-peer 30 --json >"$work/$label.json" 2>"$work/$label-sim.log" ||
+    --dds "$sim_dds" --wait-peer 30 --linger 3 --json >"$work/$label.json" 2>"$work/$label-sim.log" ||
     fail "$label: sim serve failed"
   kill -INT "$avoid" "$ground"; wait "$avoid" || true; wait "$ground" || true
   cmp -s "$work/loopback.json" "$work/$label.json" ||

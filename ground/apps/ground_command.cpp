@@ -293,7 +293,8 @@ void add_ground_command(CLI::App& app, int* exit_code) {
       "battery low). Redraws in place on a terminal; Ctrl-C stops it.");
   add_common(monitor, &margs->common);
   monitor->add_option("--drones", margs->drones, "Only these drone ids (default: all)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(CLI::Range(0, 65535));
   monitor->add_option("--duration", margs->duration_s, "Stop after this many s (0 = Ctrl-C)")
       ->check(CLI::Range(0.0, 86400.0))
       ->capture_default_str();

@@ -73,15 +73,8 @@ bool is_up(idl::FlightMode m) noexcept {
 struct GroundStation::Impl {
   StationConfig config;
   Clock::time_point start = Clock::now();
-  std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<dds::Reader<idl::DroneState>> state_reader, truth_reader;
-  std::unique_ptr<dds::Reader<idl::DepthFrame>> depth_reader;
-  std::unique_ptr<dds::Reader<idl::AvoidanceDecision>> decision_reader;
-  std::unique_ptr<dds::Reader<idl::Command>> command_reader;
-  std::unique_ptr<dds::Reader<idl::LinkStatus>> link_reader;
-  std::unique_ptr<dds::Reader<idl::SimClock>> clock_reader;
-  std::unique_ptr<dds::Writer<idl::Command>> command_writer;
-
+  // What the listeners update, declared before the endpoints so that it outlives them
+  // (members are destroyed in reverse order, also when the constructor throws).
   struct Record {
     std::optional<idl::DroneState> state, truth;
     std::optional<idl::AvoidanceDecision> decision;
@@ -97,6 +90,14 @@ struct GroundStation::Impl {
   std::optional<idl::SimClock> clock;
   Clock::time_point clock_time{};
   std::uint32_t seq = 0;
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<idl::DroneState>> state_reader, truth_reader;
+  std::unique_ptr<dds::Reader<idl::DepthFrame>> depth_reader;
+  std::unique_ptr<dds::Reader<idl::AvoidanceDecision>> decision_reader;
+  std::unique_ptr<dds::Reader<idl::Command>> command_reader;
+  std::unique_ptr<dds::Reader<idl::LinkStatus>> link_reader;
+  std::unique_ptr<dds::Reader<idl::SimClock>> clock_reader;
+  std::unique_ptr<dds::Writer<idl::Command>> command_writer;
 
   bool wanted(std::uint16_t id) const {
     return config.drones.empty() || config.drones.count(id) != 0;
@@ -281,8 +282,15 @@ bool GroundStation::wait_for_drones(const std::set<std::uint16_t>& wanted,
 }
 
 bool GroundStation::wait_for_command_reader(std::chrono::milliseconds timeout) {
+  // Another participant's reader: the station's own command reader matches its writer too.
+  const auto remote_reader = [&] {
+    for (const auto& e : impl_->participant->discovered_endpoints()) {
+      if (!e.is_writer && e.topic == idl::topic_of(idl::MessageKind::kCommand).name) return true;
+    }
+    return false;
+  };
   const auto end = Clock::now() + timeout;
-  while (impl_->command_writer->status().matched == 0) {
+  while (!remote_reader() || impl_->command_writer->status().matched == 0) {
     if (Clock::now() > end) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

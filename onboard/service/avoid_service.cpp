@@ -28,6 +28,8 @@ AvoidanceParams with_timer(AvoidanceParams p, double flight_time_s) {
 
 AvoidService::AvoidService(const AvoidServiceConfig& config)
     : config_(config),
+      takeover_after_ns_(
+          static_cast<std::uint64_t>(std::llround(std::max(0.0, config.takeover_after_s) * 1e9))),
       frame_timeout_ns_(static_cast<std::uint64_t>(
           std::llround(config.frame_timeout_periods *
                        static_cast<double>(config.params.frame_period_s) * 1e9))) {
@@ -167,8 +169,13 @@ void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
 
 void AvoidService::on_depth(const idl::DepthFrame& frame, AvoidOutput* out) {
   Drone& d = drone(frame.drone_id);
-  if (d.standby && frame.drone_stamp_ns > d.foreign_last_ns &&
-      frame.drone_stamp_ns - d.foreign_last_ns > frame_timeout_ns_) {
+  if (d.standby &&
+      (frame.drone_stamp_ns < d.foreign_last_ns || !d.flying || d.silenced || d.landing_sent)) {
+    // The drone's clock went back (a new simulation, a reboot), or nobody should be
+    // commanding it now: silence is only counted while the other one should be flying it.
+    d.foreign_last_ns = frame.drone_stamp_ns;
+  }
+  if (d.standby && frame.drone_stamp_ns - d.foreign_last_ns > takeover_after_ns_) {
     d.standby = false;
     d.foreign_reported = false;
     ++d.stats.takeovers;
@@ -280,16 +287,34 @@ void AvoidService::on_command(const idl::Command& command, AvoidOutput* out) {
     char sender[16];
     std::snprintf(sender, sizeof sender, "%08x", command.sender);
     d.foreign_sender = command.sender;
-    d.foreign_last_ns = std::max(d.foreign_last_ns, command.stamp_ns);
-    const bool they_lead =
-        command.seq > d.seq || (command.seq == d.seq && command.sender < config_.sender);
-    if (!d.standby && they_lead) {
+    d.foreign_last_ns = command.stamp_ns;
+    if (d.standby) return;
+    // Who keeps flying, decided at first contact: one that has not commanded this drone yet
+    // yields; otherwise the one that has sent clearly more commands, and between two about
+    // equal (they started together; each hears the other a frame late) the lower sender id.
+    constexpr std::uint32_t kSameAge = 3;
+    // Each side judges at a different moment, so near the threshold both may decide to keep
+    // flying. If the other still commands this long after first contact, it did not stand
+    // by: then the lower sender id keeps, which both sides agree on.
+    constexpr std::uint64_t kPersistNs = 500'000'000;
+    const std::uint32_t ours = d.seq;
+    const std::uint32_t theirs = command.seq;
+    const bool about_equal = (ours > theirs ? ours - theirs : theirs - ours) <= kSameAge;
+    bool they_lead = false;
+    if (!d.foreign_reported) {
+      they_lead = ours == 0 || (about_equal ? command.sender < config_.sender : theirs > ours);
+      d.conflict_since_ns = command.stamp_ns;
+    } else {
+      they_lead =
+          command.stamp_ns > d.conflict_since_ns + kPersistNs && command.sender < config_.sender;
+    }
+    if (they_lead) {
       d.standby = true;
       d.foreign_reported = true;
       ++d.stats.standby_episodes;
       out->warnings.push_back(who + "another avoidance participant (sender " + sender +
                               ") commands it: standing by, taking over if it goes silent");
-    } else if (!d.standby && !d.foreign_reported) {
+    } else if (!d.foreign_reported) {
       d.foreign_reported = true;
       out->warnings.push_back(who + "another avoidance participant (sender " + sender +
                               ") tried to command it: it stands by, this one keeps flying");

@@ -45,6 +45,10 @@ struct AvoidServiceConfig {
   /// Command.sender of what this service sends: random per process, so that two avoidance
   /// participants commanding one drone see each other (0 in single-process use).
   std::uint32_t sender = 0;
+  /// A standby takes over after the other participant has been silent this long (drone clock)
+  /// while the drone flies: longer than a scheduling hiccup, so two healthy participants do not
+  /// swap; the simulator's (or bridge's) deadman holds the drone meanwhile.
+  double takeover_after_s = 1.0;
   SwarmGuardConfig swarm{};
   /// Answer every depth frame with exactly one command stamped with the frame's time: the
   /// decision, a land, or an idle (no-op) when there is nothing to say. A lockstep transport
@@ -83,9 +87,9 @@ class AvoidService {
   /// (velocity setpoints would override a landing). Own commands are ignored.
   /// A command of our source from another sender is a second avoidance participant for the
   /// same drone. Exactly one keeps commanding: the one that has sent more commands to that
-  /// drone (the lower sender id on a tie); the other reports it and stands by: it keeps its
-  /// core current but sends nothing, and takes over when the other has been silent for
-  /// frame_timeout_periods.
+  /// drone (the lower sender id when about equal); the other reports it and stands by: it keeps
+  /// its core current but sends nothing, and takes over when the other has been silent for
+  /// takeover_after_s while the drone flies.
   void on_command(const idl::Command& command, AvoidOutput* out);
   /// True while another avoidance participant commands that drone and this one stands by.
   [[nodiscard]] bool standing_by(std::uint16_t drone_id) const noexcept;
@@ -128,6 +132,7 @@ class AvoidService {
     std::uint32_t foreign_sender = 0;
     std::uint64_t foreign_last_ns = 0;  // drone clock of its last command
     bool foreign_reported = false;
+    std::uint64_t conflict_since_ns = 0;  // drone clock of the first contact
     DroneStats stats;
   };
   Drone& drone(std::uint16_t id);
@@ -144,6 +149,7 @@ class AvoidService {
   idl::Command command(Drone& d, std::uint16_t id, idl::CommandMode mode, std::uint64_t now_ns);
 
   AvoidServiceConfig config_;
+  std::uint64_t takeover_after_ns_;
   std::uint64_t frame_timeout_ns_;
   std::map<std::uint16_t, std::unique_ptr<Drone>> drones_;  // ordered: deterministic output
 };

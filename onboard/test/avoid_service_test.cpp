@@ -316,12 +316,12 @@ TEST(AvoidService, ASecondParticipantForTheSameDroneStandsByAndTakesOverWhenTheF
     second.on_command(out1.commands[0], &out2);
     EXPECT_TRUE(out2.warnings.empty()) << "reported once, not per command";
   }
-  // The first dies after frame 8: three periods later the second takes over.
+  // The first dies after frame 8: 1 s (takeover_after_s) later the second takes over.
   out2.clear();
-  second.on_depth(frame(9, 10 * kFramePeriodNs, 1900), &out2);
-  EXPECT_TRUE(out2.commands.empty()) << "2 periods of silence are not yet a loss";
+  second.on_depth(frame(9, 20 * kFramePeriodNs, 1900), &out2);
+  EXPECT_TRUE(out2.commands.empty()) << "0.8 s of silence is not yet a loss (a hiccup)";
   out2.clear();
-  second.on_depth(frame(9, 12 * kFramePeriodNs, 1900), &out2);
+  second.on_depth(frame(9, 24 * kFramePeriodNs, 1900), &out2);
   ASSERT_EQ(out2.commands.size(), 1u);
   EXPECT_EQ(out2.commands[0].mode, CommandMode::kVelocity);
   EXPECT_GT(out2.commands[0].vx_mps, 0.0f);
@@ -337,6 +337,68 @@ TEST(AvoidService, ASecondParticipantForTheSameDroneStandsByAndTakesOverWhenTheF
   EXPECT_TRUE(restarted.standing_by(9));
 }
 
+TEST(AvoidService, AStandbyCountsSilenceOnlyWhileTheDroneFliesAndSurvivesAClockReset) {
+  AvoidService standby(with_sender(0x100));
+  AvoidOutput out;
+  standby.on_state(state(3, FlightMode::kFlying, 0), &out);
+  idl::Command leader{};
+  leader.drone_id = 3;
+  leader.mode = CommandMode::kVelocity;
+  leader.source_id = 1;
+  leader.sender = 0x200;
+  leader.seq = 500;
+  leader.stamp_ns = 100 * kFramePeriodNs;
+  standby.on_command(leader, &out);
+  ASSERT_TRUE(standby.standing_by(3));
+  // Landed by the ground: nobody commands it, which is no reason to take over.
+  standby.on_command(ground(3, CommandMode::kLand), &out);
+  for (std::uint64_t k = 101; k <= 140; ++k) {
+    out.clear();
+    standby.on_depth(frame(3, k * kFramePeriodNs, 1900), &out);
+    EXPECT_TRUE(out.commands.empty());
+  }
+  EXPECT_TRUE(standby.standing_by(3));
+  // A new simulation (the clock starts again at 0) with a take-off, and the leader is gone:
+  // the standby takes over after 1 s of the new clock, not never.
+  standby.on_command(ground(3, CommandMode::kTakeOff), &out);
+  bool took_over = false;
+  for (std::uint64_t k = 1; k <= 20 && !took_over; ++k) {
+    out.clear();
+    standby.on_state(state(3, FlightMode::kFlying, k * kFramePeriodNs - 1), &out);
+    standby.on_depth(frame(3, k * kFramePeriodNs, 1900), &out);
+    took_over = !standby.standing_by(3);
+    if (took_over) {
+      EXPECT_GE(k, 15u) << "took over before 1 s of silence";
+      EXPECT_EQ(out.commands.size(), 1u);
+    }
+  }
+  EXPECT_TRUE(took_over);
+}
+
+TEST(AvoidService, AnOtherThatKeepsCommandingDespiteHistoryIsSettledByTheLowerSenderId) {
+  // Both judged "I keep flying" at first contact (each saw the counts at another moment).
+  for (const std::uint32_t other_sender : {0x05u, 0x50u}) {
+    AvoidService service(with_sender(0x30));
+    AvoidOutput out;
+    service.on_state(state(4, FlightMode::kFlying, 0), &out);
+    for (std::uint64_t k = 1; k <= 10; ++k)
+      service.on_depth(frame(4, k * kFramePeriodNs, 1900), &out);
+    idl::Command other{};
+    other.drone_id = 4;
+    other.mode = CommandMode::kVelocity;
+    other.source_id = 1;
+    other.sender = other_sender;
+    other.seq = 1;
+    other.stamp_ns = 10 * kFramePeriodNs;
+    service.on_command(other, &out);
+    EXPECT_FALSE(service.standing_by(4)) << "history: this one has sent more";
+    other.seq = 12;
+    other.stamp_ns = 20 * kFramePeriodNs;  // still at it 0.67 s later
+    service.on_command(other, &out);
+    EXPECT_EQ(service.standing_by(4), other_sender < 0x30u) << std::hex << other_sender;
+  }
+}
+
 TEST(AvoidService, TwoParticipantsStartingTogetherAgreeOnOneByTheLowerSenderId) {
   AvoidService a(with_sender(0x10));
   AvoidService b(with_sender(0x20));
@@ -350,6 +412,10 @@ TEST(AvoidService, TwoParticipantsStartingTogetherAgreeOnOneByTheLowerSenderId) 
   ASSERT_EQ(out_b.commands.size(), 1u);
   const idl::Command ca = out_a.commands[0];
   const idl::Command cb = out_b.commands[0];
+  // Each hears the other's first command only after sending its second (a frame late): the
+  // counts differ by one either way, yet they must still agree.
+  a.on_depth(frame(2, 2 * kFramePeriodNs, 1900), &out_a);
+  b.on_depth(frame(2, 2 * kFramePeriodNs, 1900), &out_b);
   out_a.clear();
   out_b.clear();
   a.on_command(cb, &out_a);
@@ -360,8 +426,8 @@ TEST(AvoidService, TwoParticipantsStartingTogetherAgreeOnOneByTheLowerSenderId) 
   EXPECT_NE(out_a.warnings[0].find("keeps flying"), std::string::npos);
   out_a.clear();
   out_b.clear();
-  a.on_depth(frame(2, 2 * kFramePeriodNs, 1900), &out_a);
-  b.on_depth(frame(2, 2 * kFramePeriodNs, 1900), &out_b);
+  a.on_depth(frame(2, 3 * kFramePeriodNs, 1900), &out_a);
+  b.on_depth(frame(2, 3 * kFramePeriodNs, 1900), &out_b);
   EXPECT_EQ(out_a.commands.size(), 1u);
   EXPECT_TRUE(out_b.commands.empty());
 }

@@ -203,7 +203,7 @@ int run_loop_bench(const LoopOptions& o) {
         const pid_t pong =
             spawn_quiet({"bench", "dds-pong", "--dds", vendors[v], "--domain", domain});
         const Percentiles e = round_trips(*p, true, o, &stamp_ns);
-        waitpid(pong, nullptr, 0);
+        stop(pong);  // it ends on the stop frames; bounded if they were lost
         const Percentiles a = round_trips(*p, false, o, &stamp_ns);
         e50.push_back(e.p50);
         e99.push_back(e.p99);

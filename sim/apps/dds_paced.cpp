@@ -77,6 +77,16 @@ void DdsPacedController::exchange(std::uint64_t now_ns, std::span<const DroneUpl
   for (const idl::Command& c : in_) {
     if (c.source_id == kSimulatorSource || c.mode == idl::CommandMode::kIdle) continue;
     Drone& d = drones_[c.drone_id];
+    // After a land or a stop, a velocity setpoint still on its way (sent before its sender
+    // heard of the land) must not pull the drone back up: only a take-off re-arms them.
+    if (c.mode == idl::CommandMode::kLand || c.mode == idl::CommandMode::kEmergencyStop) {
+      d.grounded = true;
+    } else if (c.mode == idl::CommandMode::kTakeOff) {
+      d.grounded = false;
+    } else if (c.mode == idl::CommandMode::kVelocity && d.grounded) {
+      ++counters_.setpoints_dropped;
+      continue;
+    }
     d.streaming = c.mode == idl::CommandMode::kVelocity;
     if (d.streaming) {
       d.last_setpoint_s = now_s;

@@ -48,6 +48,7 @@ class DdsPacedController final : public Controller {
     std::uint64_t commands_applied = 0;
     std::uint64_t holds = 0;  ///< deadman hold episodes
     std::uint64_t deadman_landings = 0;
+    std::uint64_t setpoints_dropped = 0;  ///< velocity after a land or stop, before a take-off
   };
   [[nodiscard]] const Counters& counters() const noexcept { return counters_; }
   /// Waits (bounded) until the readers acknowledged the last states and commands: call before
@@ -64,6 +65,7 @@ class DdsPacedController final : public Controller {
     float z_m = 0.0f;
     bool holding = false;
     bool landed_by_deadman = false;
+    bool grounded = false;  // landed or stopped by a command: setpoints wait for a take-off
     double last_hold_sent_s = -1.0;
   };
   idl::Command own(std::uint16_t drone, idl::CommandMode mode, std::uint64_t now_ns, float z_m);

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -73,9 +74,16 @@ Child spawn(const std::string& name, const std::vector<std::string>& args,
 bool poll_child(Child* c) {
   if (c->done) return true;
   int status = 0;
-  if (waitpid(c->pid, &status, WNOHANG) == c->pid) {
+  pid_t r = 0;
+  do {
+    r = waitpid(c->pid, &status, WNOHANG);
+  } while (r < 0 && errno == EINTR);
+  if (r == c->pid) {
     c->done = true;
     c->status = status;
+  } else if (r < 0) {
+    c->done = true;  // ECHILD: already reaped elsewhere; its status is unknown
+    c->status = -1;
   }
   return c->done;
 }
@@ -90,18 +98,22 @@ bool stop_child(Child* c, std::chrono::milliseconds grace) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   kill(c->pid, SIGKILL);
-  waitpid(c->pid, &c->status, 0);
+  while (waitpid(c->pid, &c->status, 0) < 0 && errno == EINTR) {
+  }
   c->done = true;
   return false;
 }
 
 std::string exit_text(const Child& c) {
+  if (c.status == -1) return "exit status unknown";
   if (WIFEXITED(c.status)) return "exit " + std::to_string(WEXITSTATUS(c.status));
   if (WIFSIGNALED(c.status)) return "killed by signal " + std::to_string(WTERMSIG(c.status));
   return "?";
 }
 
-bool clean_exit(const Child& c) { return WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0; }
+bool clean_exit(const Child& c) {
+  return c.status != -1 && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
+}
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
@@ -120,7 +132,7 @@ int run_demo(const DemoArgs& a) {
   }
   if (a.drones > static_cast<int>(world.spawns.size())) {
     std::cerr << "error: --drones " << a.drones << ": world " << world.name << " has "
-              << world.spawns.size() << " spawn points\n";
+              << world.spawns.size() << " spawn point(s)\n";
     return 2;
   }
   std::error_code ec;
@@ -185,6 +197,7 @@ int run_demo(const DemoArgs& a) {
   g_demo_signal = 0;
   struct sigaction sa {};
   sa.sa_handler = on_demo_signal;
+  sa.sa_flags = SA_RESTART;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);

@@ -366,10 +366,24 @@ struct ServeArgs {
   double hold_after_s = 0.3;
   double land_after_s = 5.0;
   std::string positioning = "world";
+  double linger_s = 0.0;
+  bool hold_after_given = false;
+  bool land_after_given = false;
 };
 
 std::atomic<bool> g_serve_stop{false};
 extern "C" void on_serve_signal(int) { g_serve_stop = true; }
+
+/// Stays in the domain a while after the run, so that a late joiner (a ground station) still
+/// gets the final states and clock (transient-local). Ctrl-C cuts it short.
+void linger(double seconds) {
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(seconds));
+  while (!g_serve_stop && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
 
 /// Publishes truth at 20 Hz and the clock at 10 Hz of simulated time.
 class SimTopicSchedule {
@@ -432,6 +446,20 @@ int run_serve(const ServeArgs& a) {
   if (a.positioning != "world") options.absolute_positioning = a.positioning == "absolute";
   const dds::ParticipantConfig dds_config = a.dds.participant_config("tofpilot sim serve");
   const double rate = a.realtime ? 1.0 : a.rate;
+  if (rate <= 0.0 && (a.hold_after_given || a.land_after_given)) {
+    std::cerr << "error: --hold-after / --land-after: the deadman runs only with --realtime or "
+                 "--rate (in lockstep the simulator waits for every answer)\n";
+    return kExitUsage;
+  }
+  if (a.land_after_given && a.hold_after_s <= 0.0) {
+    std::cerr << "error: --land-after: there is no deadman with --hold-after 0\n";
+    return kExitUsage;
+  }
+  if (a.land_after_s > 0.0 && a.land_after_s <= a.hold_after_s) {
+    std::cerr << "error: --land-after " << a.land_after_s << ": must be longer than --hold-after "
+              << a.hold_after_s << " (or 0: hold until the battery runs low)\n";
+    return kExitUsage;
+  }
   g_serve_stop = false;
   std::signal(SIGINT, on_serve_signal);
   std::signal(SIGTERM, on_serve_signal);
@@ -472,6 +500,7 @@ int run_serve(const ServeArgs& a) {
       schedule.finish(sim, config.first_drone_id);
       link.flush(std::chrono::milliseconds(1000));
       topics.flush(std::chrono::milliseconds(1000));
+      linger(a.linger_s);
       const auto& c = link.counters();
       const std::string text = "in lockstep (frames sent " + std::to_string(c.frames_sent) +
                                ", resent " + std::to_string(c.frames_resent) + ", unanswered " +
@@ -515,6 +544,9 @@ int run_serve(const ServeArgs& a) {
         if (due > SteadyClock::now()) std::this_thread::sleep_until(due);
       }
       schedule.finish(sim, config.first_drone_id);
+      link.flush(std::chrono::milliseconds(1000));
+      topics.flush(std::chrono::milliseconds(1000));
+      linger(a.linger_s);
       const auto& c = link.counters();
       const std::string text = "at " + fixed(rate, rate < 10 ? 1 : 0) +
                                "x real time (states sent " + std::to_string(c.states_sent) +
@@ -683,23 +715,34 @@ void add_commands(CLI::App& app, int* exit_code) {
   serve->add_option("--rate", serve_args->rate, "Run paced at this many times real time")
       ->check(CLI::Range(0.01, 1000.0))
       ->excludes(realtime);
-  serve
-      ->add_option("--hold-after", serve_args->hold_after_s,
-                   "Paced: hold a drone in place after this many s without a setpoint (0 = "
-                   "never; the drone's watchdog then cuts its motors after 2 s)")
-      ->check(CLI::Range(0.0, 0.45))
-      ->capture_default_str();
-  serve
-      ->add_option("--land-after", serve_args->land_after_s,
-                   "Paced: land a held drone after this many s without a setpoint (0 = never)")
-      ->check(CLI::Range(0.0, 3600.0))
-      ->capture_default_str();
+  CLI::Option* hold_after =
+      serve
+          ->add_option("--hold-after", serve_args->hold_after_s,
+                       "Paced: hold a drone in place after this many s without a setpoint (0 = "
+                       "never; the drone's watchdog then cuts its motors after 2 s)")
+          ->check(CLI::Range(0.0, 0.45))
+          ->capture_default_str();
+  CLI::Option* land_after =
+      serve
+          ->add_option("--land-after", serve_args->land_after_s,
+                       "Paced: land a held drone after this many s without a setpoint (0 = never)")
+          ->check(CLI::Range(0.0, 3600.0))
+          ->capture_default_str();
   serve->add_option("--positioning", serve_args->positioning, "flow, absolute or world")
       ->check(CLI::IsMember({"flow", "absolute", "world"}))
       ->capture_default_str();
   serve->add_flag("--json", serve_args->json, "One JSON object per drone on stdout");
   serve->add_option("--plot", serve_args->plot, "Write an SVG floor plan with the trajectories");
-  serve->callback([serve_args, exit_code] { *exit_code = run_serve(*serve_args); });
+  serve
+      ->add_option("--linger", serve_args->linger_s,
+                   "Stay this many s after the run, so late joiners get the final states")
+      ->check(CLI::Range(0.0, 600.0))
+      ->capture_default_str();
+  serve->callback([serve_args, hold_after, land_after, exit_code] {
+    serve_args->hold_after_given = hold_after->count() > 0;
+    serve_args->land_after_given = land_after->count() > 0;
+    *exit_code = run_serve(*serve_args);
+  });
 
   CLI::App* worlds = sim->add_subcommand("worlds", "List the bundled worlds.");
   worlds->callback([exit_code] { *exit_code = run_worlds(); });

@@ -58,6 +58,32 @@ class SimCliTest : public ::testing::Test {
   const fs::path& dir_ = scratch_.path();
 };
 
+// --- sim serve / demo: option checks (no DDS traffic: refused before a participant exists) --
+
+TEST_F(SimCliTest, ServeRefusesDeadmanOptionsThatWouldDoNothing) {
+  CommandResult r = run("sim serve --world wall --hold-after 0.2");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "the deadman runs only with --realtime or --rate")) << r.err;
+  r = run("sim serve --world wall --rate 2 --hold-after 0.4 --land-after 0.3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "--land-after 0.3: must be longer than --hold-after 0.4")) << r.err;
+  r = run("sim serve --world wall --rate 2 --hold-after 0 --land-after 4");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "no deadman with --hold-after 0")) << r.err;
+  r = run("sim serve --world wall --realtime --rate 2");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(contains(r.err, "excludes")) << r.err;
+}
+
+TEST_F(SimCliTest, DemoRefusesMoreDronesThanSpawnsAndABadWorld) {
+  CommandResult r = run("demo --world wall --drones 2 --out " + dir_.string() + "/d");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "world wall has 1 spawn point(s)")) << r.err;
+  r = run("demo --world no-such-world --out " + dir_.string() + "/d");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "no-such-world")) << r.err;
+}
+
 // --- sim run -----------------------------------------------------------------------------------
 
 TEST_F(SimCliTest, RunJsonPrintsOneObjectPerDrone) {

@@ -51,7 +51,9 @@ QosSpec qos_spec(idl::QosProfile profile) noexcept {
   using std::chrono::milliseconds;
   switch (profile) {
     case idl::QosProfile::kSensor: return {false, false, 4, std::nullopt, std::nullopt};
-    case idl::QosProfile::kCommand: return {true, false, 1, milliseconds(500), milliseconds(1000)};
+    // Keep last 8: several senders (ground, avoidance) share a drone's instance, and one's
+    // sample (an emergency stop) must not be displaced by another's before the drone reads it.
+    case idl::QosProfile::kCommand: return {true, false, 8, milliseconds(500), milliseconds(1000)};
     case idl::QosProfile::kState: return {true, true, 1, std::nullopt, std::nullopt};
     case idl::QosProfile::kDecision: return {false, false, 4, std::nullopt, std::nullopt};
   }

@@ -23,7 +23,7 @@ enum class MessageKind : std::uint8_t {
 
 /// QoS classes, identical in both vendors (docs/topics.md):
 ///   sensor   best-effort, volatile, keep-last 4          high-rate streams: newest wins
-///   command  reliable, volatile, keep-last 1, deadline 500 ms, automatic liveliness 1 s:
+///   command  reliable, volatile, keep-last 8, deadline 500 ms, automatic liveliness 1 s:
 ///            a sender that goes silent or dies is detected (the Crazyflie setpoint watchdog
 ///            is 500 ms)
 ///   state    reliable, transient-local, keep-last 1       late joiners get the latest value
