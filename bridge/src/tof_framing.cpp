@@ -125,7 +125,8 @@ std::optional<TofFrameData> TofReassembler::finish() noexcept {
   std::memcpy(f.status.data(), body_.data() + at, n);
   at += n;
   for (std::size_t z = 0; z < n; ++z) {
-    f.nb_target[z] = static_cast<std::uint8_t>((body_[at + z / 8] >> (z % 8)) & 1u);
+    const unsigned bits = body_[at + z / 8];
+    f.nb_target[z] = static_cast<std::uint8_t>((bits >> (z % 8)) & 1u);
   }
   ++counters_.frames;
   return f;
