@@ -286,7 +286,6 @@ void AvoidService::on_command(const idl::Command& command, AvoidOutput* out) {
     const std::string who = "drone " + std::to_string(command.drone_id) + ": ";
     char sender[16];
     std::snprintf(sender, sizeof sender, "%08x", command.sender);
-    d.foreign_sender = command.sender;
     d.foreign_last_ns = command.stamp_ns;
     if (d.standby) return;
     // Who keeps flying, decided at first contact: one that has not commanded this drone yet

@@ -128,8 +128,7 @@ class AvoidService {
     std::vector<idl::Command> last_answer;  // what the last frame got (resent for a repeat)
     std::uint32_t seq = 0;
     std::uint32_t decision_seq = 0;
-    bool standby = false;  // another avoidance participant commands this drone
-    std::uint32_t foreign_sender = 0;
+    bool standby = false;               // another avoidance participant commands this drone
     std::uint64_t foreign_last_ns = 0;  // drone clock of its last command
     bool foreign_reported = false;
     std::uint64_t conflict_since_ns = 0;  // drone clock of the first contact

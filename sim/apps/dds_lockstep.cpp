@@ -2,6 +2,7 @@
 #include "dds_lockstep.hpp"
 
 #include <algorithm>
+#include <map>
 #include <thread>
 
 namespace tofpilot::sim::cli {
@@ -13,13 +14,13 @@ DdsLockstepController::DdsLockstepController(const DdsLockstepOptions& options)
   participant_ = dds::Participant::create(options_.dds);
   states_ = participant_->create_writer<idl::DroneState>();
   frames_ = participant_->create_writer<idl::DepthFrame>();
-  own_commands_ = participant_->create_writer<idl::Command>();
+  own_ = std::make_unique<OwnCommands>(*participant_, options_.takeoff, options_.takeoff_height_m);
   commands_ = participant_->create_reader<idl::Command>();
 }
 
 DdsLockstepController::~DdsLockstepController() {
   commands_.reset();
-  own_commands_.reset();
+  own_.reset();
   frames_.reset();
   states_.reset();
   participant_.reset();
@@ -44,19 +45,7 @@ void DdsLockstepController::exchange(std::uint64_t now_ns, std::span<const Drone
   for (const DroneUplink& up : uplinks) {
     if (!up.state) continue;
     states_->write(*up.state);
-    if (options_.takeoff && !took_off_[up.drone_id] &&
-        up.state->flight_mode == idl::FlightMode::kLanded) {
-      idl::Command c{};
-      c.drone_id = up.drone_id;
-      c.mode = idl::CommandMode::kTakeOff;
-      c.source_id = kSimulatorSource;
-      c.seq = ++seq_;
-      c.stamp_ns = now_ns;
-      c.z_m = options_.takeoff_height_m;
-      commands->push_back(c);
-      own_commands_->write(c);  // for the record and the ground's view
-      took_off_[up.drone_id] = true;
-    }
+    own_->take_off_new(*up.state, now_ns, commands);
   }
   for (const DroneUplink& up : uplinks) {
     if (!up.depth) continue;

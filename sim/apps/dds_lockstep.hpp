@@ -6,7 +6,6 @@
 
 #include <chrono>
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <vector>
 
@@ -48,7 +47,10 @@ class DdsLockstepController final : public Controller {
   };
   [[nodiscard]] const Counters& counters() const noexcept { return counters_; }
   /// Waits (bounded) until the readers acknowledged the last states: call before leaving.
-  void flush(std::chrono::milliseconds timeout) { states_->wait_for_acknowledgments(timeout); }
+  void flush(std::chrono::milliseconds timeout) {
+    states_->wait_for_acknowledgments(timeout);
+    own_->flush(timeout);
+  }
   /// For the serve command's other topics (truth, clock): one participant per process.
   [[nodiscard]] dds::Participant& participant() noexcept { return *participant_; }
 
@@ -57,11 +59,9 @@ class DdsLockstepController final : public Controller {
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<idl::DroneState>> states_;
   std::unique_ptr<dds::Writer<idl::DepthFrame>> frames_;
-  std::unique_ptr<dds::Writer<idl::Command>> own_commands_;
+  std::unique_ptr<OwnCommands> own_;
   std::unique_ptr<dds::Reader<idl::Command>> commands_;
-  std::map<std::uint16_t, bool> took_off_;
   std::vector<idl::Command> in_;
-  std::uint32_t seq_ = 0;
   Counters counters_;
 };
 

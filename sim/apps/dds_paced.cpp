@@ -17,30 +17,15 @@ std::string seconds(double s) {
 
 }  // namespace
 
-DdsPacedController::DdsPacedController(dds::Participant& participant,
-                                       const DdsPacedOptions& options)
-    : options_(options) {
-  states_ = participant.create_writer<idl::DroneState>();
-  frames_ = participant.create_writer<idl::DepthFrame>();
-  own_commands_ = participant.create_writer<idl::Command>();
-  commands_ = participant.create_reader<idl::Command>();
-}
+OwnCommands::OwnCommands(dds::Participant& participant, bool takeoff, float takeoff_height_m)
+    : takeoff_(takeoff),
+      takeoff_height_m_(takeoff_height_m),
+      writer_(participant.create_writer<idl::Command>()) {}
 
-DdsPacedController::~DdsPacedController() = default;
+OwnCommands::~OwnCommands() = default;
 
-void DdsPacedController::flush(std::chrono::milliseconds timeout) {
-  states_->wait_for_acknowledgments(timeout);
-  own_commands_->wait_for_acknowledgments(timeout);
-}
-
-std::vector<std::string> DdsPacedController::take_events() {
-  std::vector<std::string> out;
-  out.swap(events_);
-  return out;
-}
-
-idl::Command DdsPacedController::own(std::uint16_t drone, idl::CommandMode mode,
-                                     std::uint64_t now_ns, float z_m) {
+idl::Command OwnCommands::make(std::uint16_t drone, idl::CommandMode mode, std::uint64_t now_ns,
+                               float z_m) {
   idl::Command c{};
   c.drone_id = drone;
   c.mode = mode;
@@ -48,8 +33,40 @@ idl::Command DdsPacedController::own(std::uint16_t drone, idl::CommandMode mode,
   c.seq = ++seq_;
   c.stamp_ns = now_ns;
   c.z_m = z_m;
-  own_commands_->write(c);  // for the record and the ground's view
+  writer_->write(c);
   return c;
+}
+
+void OwnCommands::take_off_new(const idl::DroneState& state, std::uint64_t now_ns,
+                               std::vector<idl::Command>* commands) {
+  if (!takeoff_ || state.flight_mode != idl::FlightMode::kLanded) return;
+  if (!took_off_.insert(state.drone_id).second) return;
+  commands->push_back(make(state.drone_id, idl::CommandMode::kTakeOff, now_ns, takeoff_height_m_));
+}
+
+void OwnCommands::flush(std::chrono::milliseconds timeout) {
+  writer_->wait_for_acknowledgments(timeout);
+}
+
+DdsPacedController::DdsPacedController(dds::Participant& participant,
+                                       const DdsPacedOptions& options)
+    : options_(options), own_(participant, options.takeoff, options.takeoff_height_m) {
+  states_ = participant.create_writer<idl::DroneState>();
+  frames_ = participant.create_writer<idl::DepthFrame>();
+  commands_ = participant.create_reader<idl::Command>();
+}
+
+DdsPacedController::~DdsPacedController() = default;
+
+void DdsPacedController::flush(std::chrono::milliseconds timeout) {
+  states_->wait_for_acknowledgments(timeout);
+  own_.flush(timeout);
+}
+
+std::vector<std::string> DdsPacedController::take_events() {
+  std::vector<std::string> out;
+  out.swap(events_);
+  return out;
 }
 
 void DdsPacedController::exchange(std::uint64_t now_ns, std::span<const DroneUplink> uplinks,
@@ -59,12 +76,7 @@ void DdsPacedController::exchange(std::uint64_t now_ns, std::span<const DroneUpl
     if (!up.state) continue;
     states_->write(*up.state);
     ++counters_.states_sent;
-    Drone& d = drones_[up.drone_id];
-    if (options_.takeoff && !d.took_off && up.state->flight_mode == idl::FlightMode::kLanded) {
-      commands->push_back(
-          own(up.drone_id, idl::CommandMode::kTakeOff, now_ns, options_.takeoff_height_m));
-      d.took_off = true;
-    }
+    own_.take_off_new(*up.state, now_ns, commands);
   }
   for (const DroneUplink& up : uplinks) {
     if (!up.depth) continue;
@@ -107,7 +119,7 @@ void DdsPacedController::exchange(std::uint64_t now_ns, std::span<const DroneUpl
     if (!d.streaming || options_.hold_after_s <= 0.0) continue;
     const double silent_s = now_s - d.last_setpoint_s;
     if (options_.land_after_s > 0.0 && silent_s >= options_.land_after_s) {
-      commands->push_back(own(id, idl::CommandMode::kLand, now_ns, 0.0f));
+      commands->push_back(own_.make(id, idl::CommandMode::kLand, now_ns, 0.0f));
       events_.push_back("drone " + std::to_string(id) + ": no setpoint for " +
                         seconds(options_.land_after_s) + ", landing");
       ++counters_.deadman_landings;
@@ -125,7 +137,7 @@ void DdsPacedController::exchange(std::uint64_t now_ns, std::span<const DroneUpl
     }
     // Fed well inside the drone's 0.5 s watchdog.
     if (d.last_hold_sent_s < 0.0 || now_s - d.last_hold_sent_s >= 0.1) {
-      commands->push_back(own(id, idl::CommandMode::kVelocity, now_ns, d.z_m));
+      commands->push_back(own_.make(id, idl::CommandMode::kVelocity, now_ns, d.z_m));
       d.last_hold_sent_s = now_s;
     }
   }

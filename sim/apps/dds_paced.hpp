@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,30 @@
 namespace tofpilot::sim::cli {
 
 inline constexpr std::uint16_t kSimulatorSource = 2;  ///< Command.source_id of the simulator
+
+/// The simulator's own commands (source 2), for both DDS sides: the take-off of every drone the
+/// first time it is seen landed (as the paper's app does by itself), and the deadman's holds
+/// and landings. Each is applied by the engine and also published, for the record and the
+/// ground's view.
+class OwnCommands {
+ public:
+  /// @throws dds::DdsError.
+  OwnCommands(dds::Participant& participant, bool takeoff, float takeoff_height_m);
+  ~OwnCommands();
+  /// A published command from the simulator.
+  idl::Command make(std::uint16_t drone, idl::CommandMode mode, std::uint64_t now_ns, float z_m);
+  /// Appends a take-off for a drone seen landed for the first time (if take-off is on).
+  void take_off_new(const idl::DroneState& state, std::uint64_t now_ns,
+                    std::vector<idl::Command>* commands);
+  void flush(std::chrono::milliseconds timeout);
+
+ private:
+  bool takeoff_;
+  float takeoff_height_m_;
+  std::unique_ptr<dds::Writer<idl::Command>> writer_;
+  std::set<std::uint16_t> took_off_;
+  std::uint32_t seq_ = 0;
+};
 
 struct DdsPacedOptions {
   bool takeoff = true;  ///< take off every drone seen landed at its first state (source 2)
@@ -59,7 +84,6 @@ class DdsPacedController final : public Controller {
 
  private:
   struct Drone {
-    bool took_off = false;
     bool streaming = false;  // the last command was a velocity setpoint from a controller
     double last_setpoint_s = 0.0;
     float z_m = 0.0f;
@@ -68,17 +92,14 @@ class DdsPacedController final : public Controller {
     bool grounded = false;  // landed or stopped by a command: setpoints wait for a take-off
     double last_hold_sent_s = -1.0;
   };
-  idl::Command own(std::uint16_t drone, idl::CommandMode mode, std::uint64_t now_ns, float z_m);
-
   DdsPacedOptions options_;
   std::unique_ptr<dds::Writer<idl::DroneState>> states_;
   std::unique_ptr<dds::Writer<idl::DepthFrame>> frames_;
-  std::unique_ptr<dds::Writer<idl::Command>> own_commands_;
+  OwnCommands own_;
   std::unique_ptr<dds::Reader<idl::Command>> commands_;
   std::map<std::uint16_t, Drone> drones_;
   std::vector<idl::Command> in_;
   std::vector<std::string> events_;
-  std::uint32_t seq_ = 0;
   Counters counters_;
 };
 

@@ -414,6 +414,17 @@ class SimTopicSchedule {
   std::uint64_t next_clock_ns_ = 0;
 };
 
+/// The end of a run in either mode: the final truth and `finished` clock, everything
+/// acknowledged by the readers, then the linger for late joiners.
+template <typename Link>
+void end_run(const Simulation& sim, std::uint16_t first_id, SimTopicSchedule* schedule, Link* link,
+             SimTopicWriters* topics, double linger_s) {
+  schedule->finish(sim, first_id);
+  link->flush(std::chrono::milliseconds(1000));
+  topics->flush(std::chrono::milliseconds(1000));
+  linger(linger_s);
+}
+
 int report_serve(const ServeArgs& a, const World& world, const Simulation& sim,
                  const std::string& link_text) {
   if (a.json) {
@@ -497,10 +508,7 @@ int run_serve(const ServeArgs& a) {
           }
         }
       }
-      schedule.finish(sim, config.first_drone_id);
-      link.flush(std::chrono::milliseconds(1000));
-      topics.flush(std::chrono::milliseconds(1000));
-      linger(a.linger_s);
+      end_run(sim, config.first_drone_id, &schedule, &link, &topics, a.linger_s);
       const auto& c = link.counters();
       const std::string text = "in lockstep (frames sent " + std::to_string(c.frames_sent) +
                                ", resent " + std::to_string(c.frames_resent) + ", unanswered " +
@@ -543,10 +551,7 @@ int run_serve(const ServeArgs& a) {
                                      std::chrono::duration<double>(sim.time_s() / rate));
         if (due > SteadyClock::now()) std::this_thread::sleep_until(due);
       }
-      schedule.finish(sim, config.first_drone_id);
-      link.flush(std::chrono::milliseconds(1000));
-      topics.flush(std::chrono::milliseconds(1000));
-      linger(a.linger_s);
+      end_run(sim, config.first_drone_id, &schedule, &link, &topics, a.linger_s);
       const auto& c = link.counters();
       const std::string text = "at " + fixed(rate, rate < 10 ? 1 : 0) +
                                "x real time (states sent " + std::to_string(c.states_sent) +
