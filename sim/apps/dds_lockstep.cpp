@@ -42,10 +42,17 @@ void DdsLockstepController::exchange(std::uint64_t now_ns, std::span<const Drone
                                      std::vector<idl::Command>* commands) {
   // States first, then frames: the avoidance side decides a frame with the state sent before.
   std::vector<const idl::DepthFrame*> sent;
+  bool took_off = false;
   for (const DroneUplink& up : uplinks) {
     if (!up.state) continue;
     states_->write(*up.state);
-    own_->take_off_new(*up.state, now_ns, commands);
+    took_off = own_->take_off_new(*up.state, now_ns, commands) || took_off;
+  }
+  if (took_off) {
+    // The avoidance side restarts its core and flight timer on a take-off: it must have it
+    // before any frame of that flight, or the reset lands mid-flight (a different flight).
+    // Once per drone; a reader that never gets it (matched late) just starts fresh anyway.
+    own_->flush(options_.give_up_after);
   }
   for (const DroneUplink& up : uplinks) {
     if (!up.depth) continue;

@@ -37,11 +37,12 @@ idl::Command OwnCommands::make(std::uint16_t drone, idl::CommandMode mode, std::
   return c;
 }
 
-void OwnCommands::take_off_new(const idl::DroneState& state, std::uint64_t now_ns,
+bool OwnCommands::take_off_new(const idl::DroneState& state, std::uint64_t now_ns,
                                std::vector<idl::Command>* commands) {
-  if (!takeoff_ || state.flight_mode != idl::FlightMode::kLanded) return;
-  if (!took_off_.insert(state.drone_id).second) return;
+  if (!takeoff_ || state.flight_mode != idl::FlightMode::kLanded) return false;
+  if (!took_off_.insert(state.drone_id).second) return false;
   commands->push_back(make(state.drone_id, idl::CommandMode::kTakeOff, now_ns, takeoff_height_m_));
+  return true;
 }
 
 void OwnCommands::flush(std::chrono::milliseconds timeout) {

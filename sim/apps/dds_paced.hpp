@@ -34,8 +34,9 @@ class OwnCommands {
   ~OwnCommands();
   /// A published command from the simulator.
   idl::Command make(std::uint16_t drone, idl::CommandMode mode, std::uint64_t now_ns, float z_m);
-  /// Appends a take-off for a drone seen landed for the first time (if take-off is on).
-  void take_off_new(const idl::DroneState& state, std::uint64_t now_ns,
+  /// Appends a take-off for a drone seen landed for the first time (if take-off is on);
+  /// true when it sent one.
+  bool take_off_new(const idl::DroneState& state, std::uint64_t now_ns,
                     std::vector<idl::Command>* commands);
   void flush(std::chrono::milliseconds timeout);
 

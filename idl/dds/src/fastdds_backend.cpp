@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
@@ -23,6 +24,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "backend.hpp"
 
@@ -94,6 +96,44 @@ void apply(const QosSpec& s, Qos* q) {
   }
 }
 
+// Fast DDS 2.9 can deadlock two participants of one process (ABBA on their discovery
+// mutexes when liveliness announcements are delivered intraprocess; eProsima/Fast-DDS#3115):
+// a ground station test hung in a reader's destructor. Participants of one process talk over
+// the transport instead, as participants of different processes do. Set before every
+// participant, after any XML profile (which may carry library settings) is loaded.
+void no_intraprocess_delivery() {
+  eprosima::fastrtps::LibrarySettingsAttributes settings;
+  settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(settings);
+}
+
+// Participant ids of this process, lowest free first. Fast DDS numbers automatic ids with a
+// counter that never goes back, and loopback discovery probes ids 0..31 only: without reuse
+// the 17th create/delete cycle of two participants in one process finds nobody. (Processes
+// still share the numbers; a busy port is moved on by Fast DDS as with automatic ids.)
+class ParticipantIds {
+ public:
+  static ParticipantIds& instance() {
+    static ParticipantIds ids;
+    return ids;
+  }
+  std::int32_t take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::int32_t id = 0;
+    while (in_use_.count(id) != 0) ++id;
+    in_use_.insert(id);
+    return id;
+  }
+  void give_back(std::int32_t id) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    in_use_.erase(id);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::set<std::int32_t> in_use_;
+};
+
 // Loopback only, whatever profile the environment loads: one UDPv4 transport bound to
 // 127.0.0.1, unicast discovery through 127.0.0.1, no built-in SHM / all-NIC transports, no
 // multicast locators. 32 probed participant ids so a whole stack on one host meets.
@@ -129,6 +169,12 @@ class FastWriter final : public WriterBackend<Neutral>, public fdds::DataWriterL
       : publisher_(publisher) {
     fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
     apply(qos, &q);
+    // Fast DDS heartbeats every 3 s by default, so a lost command (an emergency stop) or an
+    // acknowledgment wait by a peer that acks only on heartbeats (Cyclone) takes seconds.
+    // 100 ms is Cyclone's own interval: both vendors repair and acknowledge alike.
+    if (qos.reliable) {
+      q.reliable_writer_qos().times.heartbeatPeriod = to_duration(std::chrono::milliseconds(100));
+    }
     writer_ = publisher_->create_datawriter(topic, q, this, fdds::StatusMask::all());
     if (writer_ == nullptr) {
       throw DdsError("fastdds: cannot create a writer on '" + topic->get_name() + "'");
@@ -245,12 +291,18 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
         factory->load_profiles() != ReturnCode_t::RETCODE_OK) {
       throw DdsError("fastdds: cannot load the XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE)");
     }
+    no_intraprocess_delivery();
     fdds::DomainParticipantQos q = factory->get_default_participant_qos();
     q.name(config.name);
     if (config.scope == NetworkScope::kLocalhost) make_loopback_only(&q);
+    if (q.wire_protocol().participant_id < 0) {  // (a user's profile may set one: kept)
+      participant_id_ = ParticipantIds::instance().take();
+      q.wire_protocol().participant_id = participant_id_;
+    }
     participant_ = factory->create_participant(config.domain_id, q, this, fdds::StatusMask::none());
     // (Discovery callbacks only, StatusMask::none: endpoints keep their own listeners.)
     if (participant_ == nullptr) {
+      if (participant_id_ >= 0) ParticipantIds::instance().give_back(participant_id_);
       throw DdsError("fastdds: cannot create a participant on domain " +
                      std::to_string(config.domain_id));
     }
@@ -265,6 +317,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
     participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    if (participant_id_ >= 0) ParticipantIds::instance().give_back(participant_id_);
   }
 
 #define TOFPILOT_FAST_FACTORY(Name, snake, FIELDS)                                              \
@@ -349,6 +402,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
   }
 
   fdds::DomainParticipant* participant_ = nullptr;
+  std::int32_t participant_id_ = -1;  ///< ours from ParticipantIds, or -1 (profile / automatic)
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::mutex mutex_;
@@ -386,6 +440,7 @@ struct RawNode {
 
   explicit RawNode(std::uint32_t domain) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
+    detail::no_intraprocess_delivery();
     fdds::DomainParticipantQos q = factory->get_default_participant_qos();
     detail::make_loopback_only(&q);
     participant = factory->create_participant(domain, q);
