@@ -1,9 +1,16 @@
 # SPDX-License-Identifier: Apache-2.0
-# tofpilot::bridge — the Crazyflie bridge: CRTP codec, commands, the app-channel ToF framing.
-add_library(tofpilot_bridge STATIC src/crtp.cpp src/tof_framing.cpp)
+# tofpilot::bridge — the Crazyflie bridge: CRTP codec, commands, the app-channel ToF framing,
+# links (Crazyradio PA over libusb, UDP).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+
+add_library(tofpilot_bridge STATIC
+  src/crtp.cpp src/tof_framing.cpp src/link_uri.cpp src/udp_link.cpp src/crazyradio.cpp
+  src/libusb_bus.cpp)
 add_library(tofpilot::bridge ALIAS tofpilot_bridge)
 target_include_directories(tofpilot_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(tofpilot_bridge PUBLIC cxx_std_20)
+target_link_libraries(tofpilot_bridge PRIVATE PkgConfig::LIBUSB)
 tofpilot_warnings(tofpilot_bridge)
 
 if(TOFPILOT_BUILD_TESTING)
