@@ -39,6 +39,9 @@ std::string_view to_string(LinkKind v) noexcept {
 std::string_view to_string(ClockPacing v) noexcept {
   return name_of(v, std::array<std::string_view, 3>{"lockstep", "paced", "finished"});
 }
+std::string_view to_string(LinkState v) noexcept {
+  return name_of(v, std::array<std::string_view, 3>{"connecting", "connected", "unreachable"});
+}
 std::string_view to_string(QosProfile p) noexcept {
   return name_of(p, std::array<std::string_view, 4>{"sensor", "command", "state", "decision"});
 }

@@ -127,7 +127,7 @@ std::optional<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept 
 }
 
 std::optional<InvalidReason> validate(const idl::LinkStatus& m) noexcept {
-  if (!enum_ok(m.link_kind)) return InvalidReason::kBadEnum;
+  if (!enum_ok(m.link_kind) || !enum_ok(m.link_state)) return InvalidReason::kBadEnum;
   if (m.quality_pct > 100) return InvalidReason::kOutOfRange;
   if (!finite(m.tx_rate_hz, m.rx_rate_hz, m.loss_pct, m.latency_ms)) {
     return InvalidReason::kNonFinite;

@@ -72,6 +72,7 @@ void make_valid(idl::AvoidanceDecision* m) {
 void make_valid(idl::LinkStatus* m) {
   m->quality_pct = m->quality_pct % 101;
   m->loss_pct = 12.5f;
+  m->link_state = static_cast<idl::LinkState>(static_cast<std::uint8_t>(m->link_state) % 3);
 }
 void make_valid(idl::SimClock* m) { m->rate = 4.0f; }
 TOFPILOT_MESSAGES(TOFPILOT_MAKE_SAMPLE)

@@ -84,6 +84,11 @@ TEST(ValidationTest, LinkPercentages) {
   l.latency_ms = 1.0f;
   l.link_kind = static_cast<idl::LinkKind>(3);
   EXPECT_EQ(validate(l), InvalidReason::kBadEnum);
+  l.link_kind = idl::LinkKind::kUdp;
+  l.link_state = static_cast<idl::LinkState>(3);
+  EXPECT_EQ(validate(l), InvalidReason::kBadEnum);
+  l.link_state = idl::LinkState::kUnreachable;
+  EXPECT_EQ(validate(l), std::nullopt);
 }
 
 TEST(ValidationTest, SimClockRateAndPacing) {

@@ -79,7 +79,18 @@
   FIELD(float, tx_rate_hz)                              \
   FIELD(float, rx_rate_hz)                              \
   FIELD(float, loss_pct)                                \
-  FIELD(float, latency_ms)
+  FIELD(float, latency_ms)                              \
+  ENUM(LinkState, link_state)                           \
+  FIELD(std::uint8_t, protocol_version)                 \
+  FIELD(std::uint32_t, reconnects)                      \
+  FIELD(std::uint32_t, bad_packets)                     \
+  FIELD(std::uint32_t, unknown_packets)                 \
+  FIELD(std::uint32_t, toc_crc_mismatches)              \
+  FIELD(std::uint32_t, unknown_log_blocks)              \
+  FIELD(std::uint32_t, tof_frames)                      \
+  FIELD(std::uint32_t, tof_frames_lost)                 \
+  FIELD(std::uint32_t, tof_chunks_bad)                  \
+  FIELD(std::int64_t, clock_offset_ns)
 
 #define TOFPILOT_SIM_CLOCK_FIELDS(FIELD, ENUM, ARRAY) \
   FIELD(std::uint16_t, drone_id)                      \

@@ -48,6 +48,7 @@ enum class DecisionBranch : std::uint8_t {
 };
 enum class LinkKind : std::uint8_t { kRadio = 0, kUdp = 1, kSimulator = 2 };
 enum class ClockPacing : std::uint8_t { kLockstep = 0, kPaced = 1, kFinished = 2 };
+enum class LinkState : std::uint8_t { kConnecting = 0, kConnected = 1, kUnreachable = 2 };
 
 /// Number of named values of each enum (valid values are 0..count-1).
 template <typename E>
@@ -80,6 +81,10 @@ template <>
 constexpr std::uint8_t enum_count<ClockPacing>() noexcept {
   return 3;
 }
+template <>
+constexpr std::uint8_t enum_count<LinkState>() noexcept {
+  return 3;
+}
 
 /// Stable lower-case names ("flying", "take_off", ...), for the topic tools; "?" if out of range.
 std::string_view to_string(Sensor v) noexcept;
@@ -89,6 +94,7 @@ std::string_view to_string(CommandMode v) noexcept;
 std::string_view to_string(DecisionBranch v) noexcept;
 std::string_view to_string(LinkKind v) noexcept;
 std::string_view to_string(ClockPacing v) noexcept;
+std::string_view to_string(LinkState v) noexcept;
 
 #define TOFPILOT_NEUTRAL_FIELD(type, name) type name{};
 #define TOFPILOT_NEUTRAL_ENUM(type, name) type name{};

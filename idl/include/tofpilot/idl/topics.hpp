@@ -49,7 +49,7 @@ inline constexpr std::array<TopicInfo, 7> kTopics{{
     {"tofpilot/decision", MessageKind::kAvoidanceDecision, "tofpilot::msg::AvoidanceDecision",
      QosProfile::kDecision, 15.0, "what the avoidance core saw and chose for each frame"},
     {"tofpilot/link", MessageKind::kLinkStatus, "tofpilot::msg::LinkStatus", QosProfile::kState,
-     1.0, "radio / UDP link quality, rates, loss, latency"},
+     1.0, "bridge link: reachable or not, quality, rates, loss, bad input dropped"},
     {"tofpilot/truth", MessageKind::kDroneState, "tofpilot::msg::DroneState", QosProfile::kSensor,
      20.0, "simulator ground truth (same type as state; never read by the avoidance core)"},
     {"tofpilot/clock", MessageKind::kSimClock, "tofpilot::msg::SimClock", QosProfile::kState, 10.0,
