@@ -5,12 +5,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 
 add_library(tofpilot_bridge STATIC
-  src/crtp.cpp src/tof_framing.cpp src/link_uri.cpp src/udp_link.cpp src/crazyradio.cpp
+  src/crtp.cpp src/tof_framing.cpp src/crazyflie_protocol.cpp src/link_uri.cpp src/udp_link.cpp
+  src/crazyradio.cpp src/crazyflie_client.cpp
   src/libusb_bus.cpp)
 add_library(tofpilot::bridge ALIAS tofpilot_bridge)
 target_include_directories(tofpilot_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(tofpilot_bridge PUBLIC cxx_std_20)
-target_link_libraries(tofpilot_bridge PRIVATE PkgConfig::LIBUSB)
+target_link_libraries(tofpilot_bridge PRIVATE PkgConfig::LIBUSB nlohmann_json::nlohmann_json)
 tofpilot_warnings(tofpilot_bridge)
 
 if(TOFPILOT_BUILD_TESTING)

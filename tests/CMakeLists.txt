@@ -120,3 +120,10 @@ tofpilot_add_netns_test(tests_bench_loop_smoke_test "dds;netns;bench"
 # the Fast DDS discovery server): the flight equals the loopback one.
 tofpilot_add_netns_test(tests_multihost_test "dds;netns;multihost"
                         ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.sh $<TARGET_FILE:tofpilot>)
+
+# The bridge's Crazyflie client against the simulator's emulated Crazyflie (no sockets).
+add_executable(crazyflie_emulation_test crazyflie_emulation_test.cpp)
+target_link_libraries(crazyflie_emulation_test PRIVATE tofpilot::bridge tofpilot::sim GTest::gtest
+                      GTest::gtest_main)
+tofpilot_warnings(crazyflie_emulation_test)
+gtest_discover_tests(crazyflie_emulation_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "bridge;sim")

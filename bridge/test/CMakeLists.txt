@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-foreach(t crtp_test tof_framing_test radio_link_test)
+foreach(t crtp_test tof_framing_test radio_link_test crazyflie_protocol_test)
   tofpilot_add_gtest(SRC ${t}.cpp LINKLIBS tofpilot::bridge LABELS bridge)
 endforeach()
 
