@@ -127,3 +127,13 @@ target_link_libraries(crazyflie_emulation_test PRIVATE tofpilot::bridge tofpilot
                       GTest::gtest_main)
 tofpilot_warnings(crazyflie_emulation_test)
 gtest_discover_tests(crazyflie_emulation_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "bridge;sim")
+
+# The radio path end to end (sim --crtp-udp, bridge, avoid) against DDS-direct; the bridge's
+# deadman, an absent drone, a simulator restart.
+add_executable(crtp_flight_test crtp_flight_test.cpp)
+target_link_libraries(crtp_flight_test PRIVATE tofpilot::dds tofpilot::testing_cli
+                      nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(crtp_flight_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:tofpilot>")
+add_dependencies(crtp_flight_test tofpilot)
+tofpilot_warnings(crtp_flight_test)
+tofpilot_add_netns_test(tests_crtp_flight_test "bridge;dds;netns" $<TARGET_FILE:crtp_flight_test>)

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "crtp_udp.hpp"
 #include "dds_lockstep.hpp"
 #include "dds_paced.hpp"
 
@@ -369,6 +370,7 @@ struct ServeArgs {
   double linger_s = 0.0;
   bool hold_after_given = false;
   bool land_after_given = false;
+  int crtp_udp_port = 0;  // 0: the drones speak DDS
 };
 
 std::atomic<bool> g_serve_stop{false};
@@ -447,6 +449,66 @@ int report_serve(const ServeArgs& a, const World& world, const Simulation& sim,
   return 0;
 }
 
+/// Steps `sim` paced at `rate` x real time until it ends or Ctrl-C, printing `link`'s events.
+template <typename Link>
+void run_paced(Simulation& sim, Link* link, SimTopicSchedule* schedule, std::uint16_t first_id,
+               double rate, bool quiet) {
+  using SteadyClock = std::chrono::steady_clock;
+  const auto start = SteadyClock::now();
+  double next_progress_s = 0.0;
+  while (!g_serve_stop && sim.step()) {
+    schedule->after_step(sim, first_id);
+    if constexpr (requires { link->take_events(); }) {
+      for (const auto& e : link->take_events()) {
+        std::cerr << "t=" << fixed(sim.time_s(), 2) << " s: " << e << "\n";
+      }
+    }
+    if (!quiet && sim.time_s() >= next_progress_s) {
+      std::cerr << "t=" << fixed(sim.time_s(), 0) << " s simulated\n";
+      next_progress_s += 10.0;
+    }
+    // Sleep until the wall clock catches up with rate x simulated time.
+    const auto due = start + std::chrono::duration_cast<SteadyClock::duration>(
+                                 std::chrono::duration<double>(sim.time_s() / rate));
+    if (due > SteadyClock::now()) std::this_thread::sleep_until(due);
+  }
+}
+
+/// --crtp-udp: the drones are emulated Crazyflies on UDP; truth and clock still go to DDS.
+int run_serve_crtp(const ServeArgs& a, const World& world, const SimConfig& config,
+                   const dds::ParticipantConfig& dds_config, double rate) {
+  CrtpUdpOptions o;
+  o.base_port = static_cast<std::uint16_t>(a.crtp_udp_port);
+  o.first_drone_id = config.first_drone_id;
+  o.drones = a.drones;
+  o.takeoff = !a.no_takeoff;
+  o.takeoff_height_m = static_cast<float>(world.run.cruise_height_m);
+  auto participant = dds::Participant::create(dds_config);
+  int rc = 0;
+  {
+    CrtpUdpController link(o);
+    SimTopicWriters topics(*participant);
+    std::cerr << "tofpilot sim serve: " << world.name << ", " << a.drones
+              << " emulated Crazyflie(s) on udp://127.0.0.1:" << a.crtp_udp_port;
+    if (a.drones > 1) std::cerr << "-" << a.crtp_udp_port + a.drones - 1;
+    std::cerr << ", " << fixed(rate, rate < 10 ? 1 : 0) << "x real time; truth and clock on "
+              << a.dds.describe() << "\n";
+    Simulation sim(world, config, &link);
+    SimTopicSchedule schedule(&topics, idl::ClockPacing::kPaced, rate);
+    run_paced(sim, &link, &schedule, config.first_drone_id, rate, a.json);
+    end_run(sim, config.first_drone_id, &schedule, &link, &topics, a.linger_s);
+    const auto& c = link.counters();
+    const std::string text = "CRTP over UDP at " + fixed(rate, rate < 10 ? 1 : 0) +
+                             "x real time (datagrams in " + std::to_string(c.datagrams_in) +
+                             ", out " + std::to_string(c.datagrams_out) + ", bad " +
+                             std::to_string(c.bad_datagrams) + ", commands applied " +
+                             std::to_string(c.commands_applied) + ")";
+    rc = report_serve(a, world, sim, text);
+  }
+  participant.reset();
+  return rc;
+}
+
 int run_serve(const ServeArgs& a) {
   World world;
   if (!load_or_report(a.world, &world)) return kExitUsage;
@@ -456,7 +518,14 @@ int run_serve(const ServeArgs& a) {
   if (!std::isnan(a.duration)) options.duration_s = a.duration;
   if (a.positioning != "world") options.absolute_positioning = a.positioning == "absolute";
   const dds::ParticipantConfig dds_config = a.dds.participant_config("tofpilot sim serve");
-  const double rate = a.realtime ? 1.0 : a.rate;
+  // Emulated Crazyflies run on the wall clock (the bridge is real time): real time by default.
+  const double rate = a.realtime ? 1.0 : (a.rate > 0.0 || a.crtp_udp_port == 0 ? a.rate : 1.0);
+  if (a.crtp_udp_port != 0 && (a.hold_after_given || a.land_after_given)) {
+    std::cerr << "error: --hold-after / --land-after: with --crtp-udp the deadman is the "
+                 "bridge's (tofpilot bridge --hold-after / --land-after) and the drone's own "
+                 "watchdog\n";
+    return kExitUsage;
+  }
   if (rate <= 0.0 && (a.hold_after_given || a.land_after_given)) {
     std::cerr << "error: --hold-after / --land-after: the deadman runs only with --realtime or "
                  "--rate (in lockstep the simulator waits for every answer)\n";
@@ -477,6 +546,7 @@ int run_serve(const ServeArgs& a) {
   const auto stopped = [] { return g_serve_stop.load(); };
   try {
     const SimConfig config = make_sim_config(world, options);
+    if (a.crtp_udp_port != 0) return run_serve_crtp(a, world, config, dds_config, rate);
     if (rate <= 0.0) {
       DdsLockstepOptions link_options;
       link_options.dds = dds_config;
@@ -534,23 +604,7 @@ int run_serve(const ServeArgs& a) {
                 << " s, land after " << fixed(a.land_after_s, 1) << " s\n";
       Simulation sim(world, config, &link);
       SimTopicSchedule schedule(&topics, idl::ClockPacing::kPaced, rate);
-      using SteadyClock = std::chrono::steady_clock;
-      const auto start = SteadyClock::now();
-      double next_progress_s = 0.0;
-      while (!stopped() && sim.step()) {
-        schedule.after_step(sim, config.first_drone_id);
-        for (const auto& e : link.take_events()) {
-          std::cerr << "t=" << fixed(sim.time_s(), 2) << " s: " << e << "\n";
-        }
-        if (!a.json && sim.time_s() >= next_progress_s) {
-          std::cerr << "t=" << fixed(sim.time_s(), 0) << " s simulated\n";
-          next_progress_s += 10.0;
-        }
-        // Sleep until the wall clock catches up with rate x simulated time.
-        const auto due = start + std::chrono::duration_cast<SteadyClock::duration>(
-                                     std::chrono::duration<double>(sim.time_s() / rate));
-        if (due > SteadyClock::now()) std::this_thread::sleep_until(due);
-      }
+      run_paced(sim, &link, &schedule, config.first_drone_id, rate, a.json);
       end_run(sim, config.first_drone_id, &schedule, &link, &topics, a.linger_s);
       const auto& c = link.counters();
       const std::string text = "at " + fixed(rate, rate < 10 ? 1 : 0) +
@@ -567,6 +621,9 @@ int run_serve(const ServeArgs& a) {
     std::cerr << "error: " << option_error(e.what()) << "\n";
     return kExitUsage;
   } catch (const dds::DdsError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  } catch (const CrtpUdpError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitRuntime;
   }
@@ -695,6 +752,9 @@ void add_commands(CLI::App& app, int* exit_code) {
       "--realtime / --rate X: runs on its own clock at X times real time and applies commands as "
       "they arrive (`tofpilot avoid` without --lockstep), with the bridge's deadman: no "
       "setpoint for --hold-after s holds a drone in place, --land-after s lands it.\n"
+      "--crtp-udp PORT: each drone is an emulated Crazyflie on udp://127.0.0.1:PORT+i instead "
+      "(one CRTP packet per datagram, as a SITL), flown through `tofpilot bridge`; paced, real "
+      "time unless --rate is given.\n"
       "Ctrl-C ends the run and prints the summary. All traffic stays on 127.0.0.1 unless "
       "--network lan is given.");
   serve->add_option("--world", serve_args->world, "World name or YAML file")->required();
@@ -733,6 +793,11 @@ void add_commands(CLI::App& app, int* exit_code) {
                        "Paced: land a held drone after this many s without a setpoint (0 = never)")
           ->check(CLI::Range(0.0, 3600.0))
           ->capture_default_str();
+  serve
+      ->add_option("--crtp-udp", serve_args->crtp_udp_port,
+                   "Emulated Crazyflies on UDP from this port (drone i on PORT+i), flown by "
+                   "`tofpilot bridge` instead of DDS")
+      ->check(CLI::Range(1024, 65535));
   serve->add_option("--positioning", serve_args->positioning, "flow, absolute or world")
       ->check(CLI::IsMember({"flow", "absolute", "world"}))
       ->capture_default_str();

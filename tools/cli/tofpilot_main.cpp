@@ -3,6 +3,7 @@
 // own from its apps/ directory.
 #include <CLI/CLI.hpp>
 
+#include "../../bridge/apps/commands.hpp"
 #include "../../ground/apps/commands.hpp"
 #include "../../idl/dds/apps/commands.hpp"
 #include "../../onboard/apps/commands.hpp"
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   tofpilot::dds::cli::add_bench_commands(app, &exit_code);
   tofpilot::sim::cli::add_commands(app, &exit_code);
   tofpilot::ground::cli::add_ground_command(app, &exit_code);
+  tofpilot::bridge::cli::add_bridge_command(app, &exit_code);
   tofpilot::sim::cli::add_demo_command(app, &exit_code);
   tofpilot::sim::cli::add_loop_bench(app, &exit_code);
   try {

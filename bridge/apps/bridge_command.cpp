@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: Apache-2.0
+// `tofpilot bridge --config crazyflies.yaml`: the Crazyflies of a config file on the DDS
+// topics, one thread per drone (docs/bridge.md).
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "commands.hpp"
+
+#include "tofpilot/bridge/crazyradio.hpp"
+#include "tofpilot/bridge/drone_bridge.hpp"
+#include "tofpilot/dds/cli_options.hpp"
+#include "tofpilot/dds/participant.hpp"
+
+namespace tofpilot::bridge::cli {
+
+namespace {
+
+constexpr int kExitRuntime = 1;
+constexpr int kExitUsage = 2;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_bridge_signal(int) { g_stop = true; }
+
+struct BridgeArgs {
+  std::string config;
+  std::string toc_cache;
+  double duration_s = 0.0;
+  dds::DdsCliOptions dds;
+};
+
+int run_bridge(const BridgeArgs& a) {
+  BridgeConfig config;
+  try {
+    config = load_bridge_config(a.config);
+  } catch (const BridgeConfigError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  g_stop = false;
+  std::signal(SIGINT, on_bridge_signal);
+  std::signal(SIGTERM, on_bridge_signal);
+  TocCache cache(a.toc_cache.empty() ? TocCache::default_dir()
+                                     : std::filesystem::path(a.toc_cache));
+
+  // Links first: a wrong URI or a missing radio stops here, before anything flies.
+  std::unique_ptr<RadioPool> radios;
+  std::vector<std::unique_ptr<Link>> links;
+  try {
+    for (const DroneEntry& d : config.drones) {
+      if (d.uri.rfind("radio://", 0) == 0 && !radios) {
+        radios = std::make_unique<RadioPool>(make_libusb_bus());
+      }
+      links.push_back(open_link(d.uri, radios.get()));
+    }
+  } catch (const LinkError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Writer<idl::DroneState>> states;
+  std::unique_ptr<dds::Writer<idl::DepthFrame>> frames;
+  std::unique_ptr<dds::Writer<idl::LinkStatus>> link_status;
+  std::unique_ptr<dds::Reader<idl::Command>> commands;
+  try {
+    participant = dds::Participant::create(a.dds.participant_config("tofpilot bridge"));
+    states = participant->create_writer<idl::DroneState>();
+    frames = participant->create_writer<idl::DepthFrame>();
+    link_status = participant->create_writer<idl::LinkStatus>();
+    commands = participant->create_reader<idl::Command>();
+  } catch (const dds::DdsError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+
+  std::mutex write_mutex;  // one writer per topic, written from every drone's thread
+  std::mutex log_mutex;
+  const auto start = std::chrono::steady_clock::now();
+  auto log = [&](const std::string& text) {
+    std::lock_guard<std::mutex> lock(log_mutex);
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "t=%.2f s: ", t);
+    std::cerr << stamp << text << "\n";
+  };
+  std::map<std::uint16_t, std::unique_ptr<DroneBridge>> bridges;
+  for (std::size_t i = 0; i < config.drones.size(); ++i) {
+    DroneBridge::Outputs out;
+    out.state = [&](const idl::DroneState& s) {
+      std::lock_guard<std::mutex> lock(write_mutex);
+      states->write(s);
+    };
+    out.depth = [&](const idl::DepthFrame& f) {
+      std::lock_guard<std::mutex> lock(write_mutex);
+      frames->write(f);
+    };
+    out.link = [&](const idl::LinkStatus& s) {
+      std::lock_guard<std::mutex> lock(write_mutex);
+      link_status->write(s);
+    };
+    out.event = log;
+    const DroneEntry& d = config.drones[i];
+    bridges[d.id] = std::make_unique<DroneBridge>(d, std::move(links[i]), &cache, out);
+  }
+  std::cerr << "tofpilot bridge: " << bridges.size() << " drone(s) from " << a.config << ", "
+            << a.dds.describe() << "; Ctrl-C lands what it flies and stops\n";
+  std::vector<std::thread> threads;
+  for (auto& [id, b] : bridges) threads.emplace_back([&b = b] { b->run(g_stop); });
+
+  std::vector<idl::Command> in;
+  std::uint64_t for_others = 0;
+  while (!g_stop) {
+    if (a.duration_s > 0.0 &&
+        std::chrono::steady_clock::now() - start > std::chrono::duration<double>(a.duration_s)) {
+      break;
+    }
+    commands->wait(std::chrono::milliseconds(20));
+    in.clear();
+    commands->take(&in);
+    for (const idl::Command& c : in) {
+      const auto it = bridges.find(c.drone_id);
+      if (it == bridges.end()) {
+        ++for_others;  // another bridge's or a simulated drone's
+        continue;
+      }
+      it->second->on_command(c);
+    }
+  }
+  g_stop = true;
+  for (std::thread& t : threads) t.join();
+  link_status->wait_for_acknowledgments(std::chrono::milliseconds(500));
+  states->wait_for_acknowledgments(std::chrono::milliseconds(500));
+  std::cerr << "tofpilot bridge: stopped (" << for_others
+            << " command(s) for drones of no bridge here)\n";
+  bridges.clear();
+  commands.reset();
+  link_status.reset();
+  frames.reset();
+  states.reset();
+  participant.reset();
+  return 0;
+}
+
+}  // namespace
+
+void add_bridge_command(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<BridgeArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "bridge",
+      "Put Crazyflies on the DDS topics: for every drone of the config file, over a Crazyradio "
+      "PA (radio://) or UDP (udp://, a SITL or `tofpilot sim serve --crtp-udp`), publishes "
+      "tofpilot/state, tofpilot/depth (ToF frames from the app channel) and tofpilot/link, and "
+      "flies it from tofpilot/command: high-level take-off and land, hover setpoints streamed "
+      "at a steady rate, the emergency stop. Deadman: no command for hold_after_s holds "
+      "position, land_after_s lands. Drones that do not answer are reported and retried; "
+      "after a link loss the log blocks are rebuilt. Format of the file: docs/bridge.md.");
+  cmd->add_option("--config", args->config, "The drones: crazyflies.yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--toc-cache", args->toc_cache,
+                  "Directory of cached TOCs (default $XDG_CACHE_HOME/tofpilot/toc or "
+                  "~/.cache/tofpilot/toc)");
+  cmd->add_option("--duration", args->duration_s, "Stop after this many s (0 = until Ctrl-C)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  dds::add_dds_options(cmd, &args->dds);
+  cmd->callback([args, exit_code] { *exit_code = run_bridge(*args); });
+}
+
+}  // namespace tofpilot::bridge::cli
