@@ -161,9 +161,8 @@ void add_bridge_command(CLI::App& app, int* exit_code) {
       "at a steady rate, the emergency stop. Deadman: no command for hold_after_s holds "
       "position, land_after_s lands. Drones that do not answer are reported and retried; "
       "after a link loss the log blocks are rebuilt. Format of the file: docs/bridge.md.");
-  cmd->add_option("--config", args->config, "The drones: crazyflies.yaml")
-      ->required()
-      ->check(CLI::ExistingFile);
+  // (No CLI11 file check: the loader's message names the file, with the usage exit code 2.)
+  cmd->add_option("--config", args->config, "The drones: crazyflies.yaml")->required();
   cmd->add_option("--toc-cache", args->toc_cache,
                   "Directory of cached TOCs (default $XDG_CACHE_HOME/tofpilot/toc or "
                   "~/.cache/tofpilot/toc)");
