@@ -15,10 +15,11 @@ target_link_libraries(tofpilot_bridge PUBLIC tofpilot::idl
                       PRIVATE PkgConfig::LIBUSB nlohmann_json::nlohmann_json yaml-cpp)
 tofpilot_warnings(tofpilot_bridge)
 
-add_library(tofpilot_bridge_cli STATIC apps/bridge_command.cpp)
+add_library(tofpilot_bridge_cli STATIC apps/bridge_command.cpp apps/bench_bridge.cpp)
 add_library(tofpilot::bridge_cli ALIAS tofpilot_bridge_cli)
 target_include_directories(tofpilot_bridge_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(tofpilot_bridge_cli PUBLIC tofpilot::bridge tofpilot::dds CLI11::CLI11)
+target_link_libraries(tofpilot_bridge_cli PUBLIC tofpilot::bridge tofpilot::dds CLI11::CLI11
+                      PRIVATE tofpilot::sim)  # the bench's drone is the emulated Crazyflie
 tofpilot_warnings(tofpilot_bridge_cli)
 
 if(TOFPILOT_BUILD_TESTING)

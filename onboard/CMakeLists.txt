@@ -17,4 +17,5 @@ tofpilot_warnings(tofpilot_onboard)
 
 if(TOFPILOT_ONBOARD_ONLY AND CMAKE_SYSTEM_PROCESSOR STREQUAL "arm")
   add_subdirectory(port/cortex_m4)
+  add_subdirectory(crazyflie)
 endif()

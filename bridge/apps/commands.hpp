@@ -7,5 +7,7 @@ namespace tofpilot::bridge::cli {
 
 /// `tofpilot bridge --config crazyflies.yaml`.
 void add_bridge_command(CLI::App& app, int* exit_code);
+/// `tofpilot bench bridge` (after the `bench` command exists).
+void add_bridge_bench(CLI::App& app, int* exit_code);
 
 }  // namespace tofpilot::bridge::cli

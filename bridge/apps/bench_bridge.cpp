@@ -1,0 +1,296 @@
+// SPDX-License-Identifier: Apache-2.0
+// `tofpilot bench bridge`: the bridge's receive path over UDP on loopback. An emulated Crazyflie
+// (sim/) streams ToF frames on the app channel; the bridge's client reassembles them and
+// publishes DepthFrame on DDS; a reader in the same process takes them. Measured: the bridge
+// thread's CPU per CRTP packet, and the latency from the frame's last CRTP packet leaving the
+// drone to the DDS sample, next to DDS alone (the same DepthFrame written and read) in the same
+// run. Last line: `bridge: us per packet=<x> added latency p99 us=<n>`.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "tofpilot/bridge/crazyflie_client.hpp"
+#include "tofpilot/dds/cli_options.hpp"
+#include "tofpilot/dds/participant.hpp"
+#include "tofpilot/sim/emulated_crazyflie.hpp"
+
+namespace tofpilot::bridge::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+struct BenchArgs {
+  int frames = 2000;
+  double period_ms = 1.0;  // between frames: 8 packets per frame
+  dds::DdsCliOptions dds;
+};
+
+idl::DepthFrame frame(std::uint32_t k) {
+  idl::DepthFrame f{};
+  f.drone_id = 1;
+  f.resolution = 8;
+  f.seq = k;
+  f.drone_stamp_ns = static_cast<std::uint64_t>(k + 1) * 1'000'000u;  // ms = index + 1
+  for (std::size_t z = 0; z < 64; ++z) {
+    f.distance_mm[z] = static_cast<std::int16_t>(300 + 11 * z + k % 97);
+    f.status[z] = 5;
+    f.nb_target[z] = 1;
+  }
+  return f;
+}
+
+/// The drone: an emulated Crazyflie on a UDP socket, answering until `streaming`, then sending
+/// `frames` ToF frames and recording when each one's last packet left.
+class FakeDrone {
+ public:
+  FakeDrone() : drone_(1, sim::EmulatedCrazyflieConfig{}) {
+    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+      throw std::runtime_error("bench bridge: cannot bind a UDP socket on 127.0.0.1");
+    }
+    socklen_t len = sizeof a;
+    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
+    port_ = ntohs(a.sin_port);
+  }
+  ~FakeDrone() { ::close(fd_); }
+  [[nodiscard]] std::uint16_t port() const { return port_; }
+
+  /// Serves the connect sequence until `done`.
+  void serve(const std::atomic<bool>& done) {
+    std::vector<idl::Command> ignored;
+    while (!done) {
+      pollfd p{fd_, POLLIN, 0};
+      ::poll(&p, 1, 5);
+      for (;;) {
+        std::array<std::uint8_t, 64> buf{};
+        socklen_t len = sizeof peer_;
+        const ssize_t n = ::recvfrom(fd_, buf.data(), buf.size(), MSG_DONTWAIT,
+                                     reinterpret_cast<sockaddr*>(&peer_), &len);
+        if (n < 0) break;
+        have_peer_ = true;
+        if (auto d = decode_crtp({buf.data(), static_cast<std::size_t>(n)}); d.packet) {
+          drone_.on_packet(*d.packet, static_cast<std::uint64_t>(now_ns()), &ignored);
+        }
+      }
+      flush();
+    }
+  }
+  /// Streams the frames, one every `period`; returns each frame's send time (last packet).
+  std::vector<std::int64_t> stream(int frames, std::chrono::nanoseconds period) {
+    std::vector<std::int64_t> sent(static_cast<std::size_t>(frames));
+    auto next = Clock::now();
+    for (int k = 0; k < frames; ++k) {
+      std::this_thread::sleep_until(next);
+      next += period;
+      drone_.on_depth(frame(static_cast<std::uint32_t>(k)));
+      flush();
+      sent[static_cast<std::size_t>(k)] = now_ns();
+    }
+    return sent;
+  }
+
+ private:
+  void flush() {
+    for (const CrtpPacket& p : drone_.outbox()) {
+      std::array<std::uint8_t, 1 + kCrtpMaxPayload> wire{};
+      const std::size_t n = encode_crtp(p, wire);
+      if (have_peer_) {
+        ::sendto(fd_, wire.data(), n, 0, reinterpret_cast<const sockaddr*>(&peer_), sizeof peer_);
+      }
+    }
+    drone_.outbox().clear();
+  }
+
+  sim::EmulatedCrazyflie drone_;
+  int fd_ = -1;
+  std::uint16_t port_ = 0;
+  sockaddr_in peer_{};
+  bool have_peer_ = false;
+};
+
+int run_bench_bridge(const BenchArgs& a) {
+  try {
+    auto participant = dds::Participant::create(a.dds.participant_config("tofpilot bench bridge"));
+    auto writer = participant->create_writer<idl::DepthFrame>();
+    auto reader = participant->create_reader<idl::DepthFrame>();
+    std::mutex mutex;
+    std::vector<std::int64_t> received(static_cast<std::size_t>(a.frames), 0);
+    std::atomic<int> got{0};
+    reader->on_sample([&](const idl::DepthFrame& f) {
+      const auto k = static_cast<std::int64_t>(f.drone_stamp_ns / 1'000'000u) - 1;
+      if (k < 0 || k >= a.frames) return;
+      std::lock_guard<std::mutex> lock(mutex);
+      auto& slot = received[static_cast<std::size_t>(k)];
+      if (slot == 0) {
+        slot = now_ns();
+        ++got;
+      }
+    });
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    while (writer->status().matched == 0 && Clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+
+    FakeDrone drone;
+    LinkUri uri;
+    uri.kind = LinkUri::Kind::kUdp;
+    uri.host = "127.0.0.1";
+    uri.port = drone.port();
+    auto link = open_udp_link(uri);
+    CrazyflieClient client(*link, CrazyflieClient::Options{});
+    std::atomic<bool> connected{false};
+    std::thread server([&] { drone.serve(connected); });
+    const bool ok = client.connect();
+    connected = true;
+    server.join();
+    if (!ok) {
+      std::cerr << "error: bench bridge: the emulated drone did not connect: " << client.error()
+                << "\n";
+      return 1;
+    }
+    // Streaming: the drone in its own thread, the bridge's receive path in this one.
+    std::vector<std::int64_t> sent;
+    std::thread streamer([&] {
+      sent = drone.stream(a.frames, std::chrono::nanoseconds(
+                                        static_cast<std::int64_t>(a.period_ms * 1e6)));
+    });
+    const std::uint64_t packets_before = link->counters().packets_received;
+    const double cpu0 = thread_cpu_s();
+    const auto end = Clock::now() + std::chrono::duration<double>(a.frames * a.period_ms * 1e-3 + 2.0);
+    std::uint32_t seq = 0;
+    while (Clock::now() < end && got < a.frames) {
+      client.poll(std::chrono::milliseconds(2));
+      for (const TofFrameData& f : client.take_frames()) {
+        idl::DepthFrame d{};
+        d.drone_id = 1;
+        d.resolution = f.resolution;
+        d.seq = ++seq;
+        d.drone_stamp_ns = static_cast<std::uint64_t>(f.drone_ms) * 1'000'000u;
+        d.host_stamp_ns = static_cast<std::uint64_t>(now_ns());
+        d.distance_mm = f.distance_mm;
+        d.status = f.status;
+        d.nb_target = f.nb_target;
+        writer->write(d);
+      }
+      if (seq >= static_cast<std::uint32_t>(a.frames)) break;
+    }
+    const double cpu_s = thread_cpu_s() - cpu0;
+    const std::uint64_t packets = link->counters().packets_received - packets_before;
+    streamer.join();
+    // Wait (bounded) for the last samples, then DDS alone in the same run.
+    const auto settle = Clock::now() + std::chrono::seconds(2);
+    while (got < static_cast<int>(seq) && Clock::now() < settle) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::vector<double> bridge_us;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      for (std::size_t k = 0; k < received.size() && k < sent.size(); ++k) {
+        if (received[k] != 0) bridge_us.push_back(static_cast<double>(received[k] - sent[k]) * 1e-3);
+      }
+      std::fill(received.begin(), received.end(), 0);
+    }
+    got = 0;
+    std::vector<double> dds_us;
+    for (int k = 0; k < std::min(a.frames, 1000); ++k) {
+      const std::int64_t t0 = now_ns();
+      writer->write(frame(static_cast<std::uint32_t>(k)));
+      const auto wait_end = Clock::now() + std::chrono::milliseconds(200);
+      while (got <= k && Clock::now() < wait_end) std::this_thread::yield();
+      std::lock_guard<std::mutex> lock(mutex);
+      if (received[static_cast<std::size_t>(k)] != 0) {
+        dds_us.push_back(static_cast<double>(received[static_cast<std::size_t>(k)] - t0) * 1e-3);
+      }
+    }
+    const auto& tof = client.tof_counters();
+    const double us_per_packet = packets == 0 ? 0.0 : cpu_s * 1e6 / static_cast<double>(packets);
+    const double p50 = percentile(bridge_us, 0.5), p99 = percentile(bridge_us, 0.99);
+    const double d50 = percentile(dds_us, 0.5), d99 = percentile(dds_us, 0.99);
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "bridge bench: %d ToF frames (%llu app-channel packets) over udp://127.0.0.1:%u, "
+                  "%s; frames reassembled %llu, lost %llu, bad chunks %llu\n",
+                  a.frames, static_cast<unsigned long long>(packets), drone.port(),
+                  a.dds.describe().c_str(), static_cast<unsigned long long>(tof.frames),
+                  static_cast<unsigned long long>(tof.frames_lost),
+                  static_cast<unsigned long long>(tof.chunks_bad));
+    std::cout << line;
+    std::snprintf(line, sizeof line,
+                  "receive path CPU: %.2f us per packet (%.0f us per 1,000 packets)\n",
+                  us_per_packet, us_per_packet * 1000.0);
+    std::cout << line;
+    std::snprintf(line, sizeof line,
+                  "last CRTP packet -> DDS sample: p50 %.0f us, p99 %.0f us (%zu frames); DDS "
+                  "alone: p50 %.0f us, p99 %.0f us (%zu); bridge/DDS p99 ratio %.2f\n",
+                  p50, p99, bridge_us.size(), d50, d99, dds_us.size(), d99 > 0 ? p99 / d99 : 0.0);
+    std::cout << line;
+    std::snprintf(line, sizeof line, "bridge: us per packet=%.2f added latency p99 us=%.0f\n",
+                  us_per_packet, p99);
+    std::cout << line;
+    reader.reset();
+    writer.reset();
+    participant.reset();
+    return bridge_us.size() == static_cast<std::size_t>(a.frames) ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+void add_bridge_bench(CLI::App& app, int* exit_code) {
+  CLI::App* bench = app.get_subcommand("bench");
+  auto a = std::make_shared<BenchArgs>();
+  CLI::App* cmd = bench->add_subcommand(
+      "bridge",
+      "The bridge's receive path over UDP on loopback: an emulated Crazyflie streams ToF frames "
+      "(8 app-channel packets each), the bridge's client reassembles them and publishes "
+      "DepthFrame on DDS. Reports the bridge thread's CPU per CRTP packet and the latency from a "
+      "frame's last packet to the DDS sample, next to DDS alone in the same run. Last line: "
+      "`bridge: us per packet=<x> added latency p99 us=<n>`. Exits 1 if a frame was lost.");
+  cmd->add_option("--frames", a->frames, "ToF frames streamed")
+      ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--period-ms", a->period_ms, "Between frames")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
+  dds::add_dds_options(cmd, &a->dds);
+  cmd->callback([a, exit_code] { *exit_code = run_bench_bridge(*a); });
+}
+
+}  // namespace tofpilot::bridge::cli
