@@ -137,3 +137,10 @@ target_compile_definitions(crtp_flight_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:
 add_dependencies(crtp_flight_test tofpilot)
 tofpilot_warnings(crtp_flight_test)
 tofpilot_add_netns_test(tests_crtp_flight_test "bridge;dds;netns" $<TARGET_FILE:crtp_flight_test>)
+
+# `tofpilot bench bridge` end to end on both vendors (figures not judged).
+foreach(vendor fastdds cyclone)
+  tofpilot_add_netns_test(tests_bench_bridge_smoke_${vendor} "bench;bridge;netns"
+                          ${CMAKE_CURRENT_SOURCE_DIR}/bench_bridge_smoke_test.sh
+                          $<TARGET_FILE:tofpilot> ${vendor})
+endforeach()

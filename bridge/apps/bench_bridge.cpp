@@ -5,10 +5,7 @@
 // thread's CPU per CRTP packet, and the latency from the frame's last CRTP packet leaving the
 // drone to the DDS sample, next to DDS alone (the same DepthFrame written and read) in the same
 // run. Last line: `bridge: us per packet=<x> added latency p99 us=<n>`.
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <poll.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,7 +17,12 @@
 #include <thread>
 #include <vector>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include "commands.hpp"
+
 #include "tofpilot/bridge/crazyflie_client.hpp"
 #include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/dds/participant.hpp"
@@ -185,12 +187,13 @@ int run_bench_bridge(const BenchArgs& a) {
     // Streaming: the drone in its own thread, the bridge's receive path in this one.
     std::vector<std::int64_t> sent;
     std::thread streamer([&] {
-      sent = drone.stream(a.frames, std::chrono::nanoseconds(
-                                        static_cast<std::int64_t>(a.period_ms * 1e6)));
+      sent = drone.stream(a.frames,
+                          std::chrono::nanoseconds(static_cast<std::int64_t>(a.period_ms * 1e6)));
     });
     const std::uint64_t packets_before = link->counters().packets_received;
     const double cpu0 = thread_cpu_s();
-    const auto end = Clock::now() + std::chrono::duration<double>(a.frames * a.period_ms * 1e-3 + 2.0);
+    const auto end =
+        Clock::now() + std::chrono::duration<double>(a.frames * a.period_ms * 1e-3 + 2.0);
     std::uint32_t seq = 0;
     while (Clock::now() < end && got < a.frames) {
       client.poll(std::chrono::milliseconds(2));
@@ -220,7 +223,8 @@ int run_bench_bridge(const BenchArgs& a) {
     {
       std::lock_guard<std::mutex> lock(mutex);
       for (std::size_t k = 0; k < received.size() && k < sent.size(); ++k) {
-        if (received[k] != 0) bridge_us.push_back(static_cast<double>(received[k] - sent[k]) * 1e-3);
+        if (received[k] != 0)
+          bridge_us.push_back(static_cast<double>(received[k] - sent[k]) * 1e-3);
       }
       std::fill(received.begin(), received.end(), 0);
     }

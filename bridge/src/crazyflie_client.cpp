@@ -335,20 +335,13 @@ void CrazyflieClient::on_log_data(const CrtpPacket& p) {
 }
 
 void CrazyflieClient::poll(std::chrono::milliseconds timeout) {
-  // Everything already there, then whatever comes until `timeout`; bounded past the deadline
-  // so a drone that never stops sending cannot keep the caller here.
-  const auto end = Clock::now() + timeout;
-  for (int late = 0; late < 256;) {
-    const auto now = Clock::now();
-    if (now >= end) ++late;
-    const auto left = now >= end ? std::chrono::milliseconds(0)
-                                 : std::chrono::duration_cast<std::chrono::milliseconds>(end - now);
-    const auto p = link_.receive(left);
-    if (!p) {
-      if (Clock::now() >= end) return;
-      continue;
-    }
+  // Waits up to `timeout` for the first packet, then takes what is already there and returns
+  // at once: a frame is passed on as soon as its last chunk is in, not at the end of a window.
+  // Bounded, so a drone that never stops sending cannot keep the caller here.
+  auto p = link_.receive(timeout);
+  for (int n = 0; p && n < 256; ++n) {
     dispatch(*p);
+    p = link_.receive(std::chrono::milliseconds(0));
   }
 }
 

@@ -5,9 +5,10 @@
 // with param tofpilot.runCore = 1, runs the avoidance core on board with the paper's
 // parameters, commanding hover setpoints at priority 3 (above CRTP setpoints from the ground,
 // as the original app did). Static storage only: no heap, no exceptions, no RTTI.
+#include "tofpilot_firmware.h"
+
 #include "tofpilot/bridge/tof_framing.hpp"
 #include "tofpilot/onboard/avoidance_core.hpp"
-#include "tofpilot_firmware.h"
 
 namespace {
 

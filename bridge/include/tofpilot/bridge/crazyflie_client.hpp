@@ -81,7 +81,8 @@ class CrazyflieClient {
   bool connect();
   [[nodiscard]] const std::string& error() const noexcept { return error_; }
   [[nodiscard]] bool connected() const noexcept { return connected_; }
-  /// Receives for up to `timeout`, decoding telemetry, ToF frames and console text.
+  /// Waits up to `timeout` for a packet, then decodes it and everything already received
+  /// (telemetry, ToF frames, console text) and returns.
   void poll(std::chrono::milliseconds timeout);
   /// The newest telemetry since the last call, if any.
   [[nodiscard]] std::optional<CrazyflieTelemetry> take_telemetry();
