@@ -39,7 +39,8 @@ TEST_F(BridgeCli, ABadConfigIsAUsageError) {
 
 TEST_F(BridgeCli, AMissingRadioIsAClearRuntimeError) {
   // No Crazyradio on a CI machine (if one is plugged in here, the test says so and skips).
-  const auto path = scratch_.write("cf.yaml", "drones: [{id: 1, uri: 'radio://3/80/2M/E7E7E7E7E7'}]\n");
+  const auto path =
+      scratch_.write("cf.yaml", "drones: [{id: 1, uri: 'radio://3/80/2M/E7E7E7E7E7'}]\n");
   const auto r = run("bridge --config " + path.string());
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("radio://3/80/2M/E7E7E7E7E7"), std::string::npos) << r.err;

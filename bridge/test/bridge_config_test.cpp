@@ -23,7 +23,7 @@ drones:
   EXPECT_EQ(a.id, 1);
   EXPECT_EQ(a.uri, "radio://0/80/2M/E7E7E7E701");
   EXPECT_EQ(a.type, "cf21");
-  EXPECT_DOUBLE_EQ(a.settings.setpoint_hz, 40);   // defaults
+  EXPECT_DOUBLE_EQ(a.settings.setpoint_hz, 40);    // defaults
   EXPECT_DOUBLE_EQ(a.settings.hold_after_s, 0.2);  // type
   EXPECT_DOUBLE_EQ(a.settings.land_after_s, 4);
   EXPECT_DOUBLE_EQ(a.x_m, 1.0);
@@ -52,7 +52,8 @@ TEST(BridgeConfig, ErrorsNameTheFileTheEntryAndTheKey) {
       {"drones: [{id: 1, uri: 'udp://127.0.0.1:1', hold_after_s: 0.6}]",
        "drones[0].hold_after_s: must be between 0 and 0.45"},
       {"drones: [{id: 1, uri: 'udp://127.0.0.1:1', speed: 3}]", "drones[0].speed: unknown key"},
-      {"defaults: {hold_after_s: 0.4, land_after_s: 0.2}\ndrones: [{id: 1, uri: 'udp://127.0.0.1:1'}]",
+      {"defaults: {hold_after_s: 0.4, land_after_s: 0.2}\ndrones: [{id: 1, uri: "
+       "'udp://127.0.0.1:1'}]",
        "land_after_s must be longer than hold_after_s"},
       {"drones: [{id: x, uri: 'udp://127.0.0.1:1'}]", "drones[0].id: expected a number"},
       {"drones: [", "not valid YAML"},
