@@ -233,10 +233,15 @@ TEST_F(Emulation, HighLevelLandNeedsNotifySetpointStopAfterStreaming) {
   client_->land(0.0f, 2.0f);
   EXPECT_TRUE(link_->commands.empty()) << "refused while setpoints hold the commander";
   EXPECT_EQ(drone_->counters().hl_rejected, 1u);
+  client_->poll(std::chrono::milliseconds(0));
+  EXPECT_EQ(client_->counters().hl_refused, 1u) << "the EBUSY reply is read, not unknown";
   client_->notify_setpoint_stop();
   client_->land(0.0f, 2.0f);
   ASSERT_EQ(link_->commands.size(), 1u);
   EXPECT_EQ(link_->commands[0].mode, idl::CommandMode::kLand);
+  client_->poll(std::chrono::milliseconds(0));
+  EXPECT_EQ(client_->counters().hl_refused, 1u);
+  EXPECT_EQ(client_->counters().unknown_packets, 0u);
 }
 
 TEST_F(Emulation, EmergencyStopOnTheSupervisorPortOrTheOldLocalizationPort) {

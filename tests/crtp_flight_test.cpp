@@ -144,6 +144,9 @@ TEST_F(CrtpFlight, TheRadioPathFliesLikeDdsDirect) {
   EXPECT_EQ(last_link->tof_frames_lost, 0u);
   EXPECT_EQ(last_link->bad_packets, 0u);
   EXPECT_EQ(last_link->unknown_log_blocks, 0u);
+  EXPECT_EQ(last_link->unknown_packets, 0u);
+  EXPECT_GT(last_link->latency_ms, 0.0f) << "timed link echoes";
+  EXPECT_LT(last_link->latency_ms, 50.0f);
   links.reset();
   watcher.reset();
 }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tofpilot/bridge/crazyflie_client.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -132,6 +133,20 @@ void CrazyflieClient::dispatch(const CrtpPacket& p) {
     if (auto f = tof_.push(p)) frames_.push_back(*f);
   } else if (port == CrtpPort::kConsole) {
     counters_.console_bytes += p.size;
+  } else if (port == CrtpPort::kHighLevel && p.channel == 0 && p.size >= 4) {
+    // The high-level commander's answer to a take-off or land: byte 3 is the errno.
+    if (p.payload[3] != 0) ++counters_.hl_refused;
+  } else if (port == CrtpPort::kLink && p.channel == 0 && p.size == 4) {
+    const std::uint32_t tag = *read_le<std::uint32_t>(p.data(), 0);
+    const auto it =
+        std::find_if(echoes_.begin(), echoes_.end(), [&](const auto& e) { return e.first == tag; });
+    if (it == echoes_.end()) {
+      ++counters_.unknown_packets;  // an echo we did not send (or answered twice)
+    } else {
+      round_trips_ms_.push_back(
+          std::chrono::duration<double, std::milli>(Clock::now() - it->second).count());
+      echoes_.erase(it);
+    }
   } else {
     ++counters_.unknown_packets;  // unknown port, or a late/duplicate reply nobody waits for
   }
@@ -369,6 +384,22 @@ void CrazyflieClient::land(float height_m, float duration_s) {
   link_.send(high_level_land(height_m, duration_s));
 }
 void CrazyflieClient::emergency_stop() { link_.send(bridge::emergency_stop(protocol_)); }
+
+void CrazyflieClient::send_echo() {
+  const std::uint32_t tag = ++echo_tag_;
+  const std::array<std::uint8_t, 4> body{
+      static_cast<std::uint8_t>(tag), static_cast<std::uint8_t>(tag >> 8),
+      static_cast<std::uint8_t>(tag >> 16), static_cast<std::uint8_t>(tag >> 24)};
+  if (echoes_.size() >= 16) echoes_.erase(echoes_.begin());  // lost ones: never answered
+  echoes_.emplace_back(tag, Clock::now());
+  link_.send(*make_packet(CrtpPort::kLink, 0, body));
+}
+
+std::vector<double> CrazyflieClient::take_round_trips_ms() {
+  std::vector<double> out;
+  out.swap(round_trips_ms_);
+  return out;
+}
 
 std::optional<double> CrazyflieClient::get_param(std::string_view name) {
   const TocItem* item = param_toc_.find(name);

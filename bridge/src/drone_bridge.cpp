@@ -116,7 +116,8 @@ void DroneBridge::apply_commands(Clock::time_point now) {
           client_.notify_setpoint_stop();
           client_.take_off(z, static_cast<float>(entry_.settings.takeoff_duration_s));
         }
-        event(std::string(up ? "" : "(unreachable) ") + "take-off to " + fixed1(z) + " m");
+        event(std::string(up ? "" : "(unreachable) ") + "take-off to " +
+              fixed1(static_cast<double>(z)) + " m");
         break;
       }
       case idl::CommandMode::kLand:
@@ -184,8 +185,10 @@ void DroneBridge::publish_telemetry(const CrazyflieTelemetry& t) {
   s.seq = ++state_seq_;
   s.stamp_ns = t.drone_ms * 1'000'000u;
   // The drone's frame (origin where it booted) into the world's.
-  const double px = t.position_m[0], py = t.position_m[1];
-  const double vx = t.velocity_mps[0], vy = t.velocity_mps[1];
+  const auto px = static_cast<double>(t.position_m[0]);
+  const auto py = static_cast<double>(t.position_m[1]);
+  const auto vx = static_cast<double>(t.velocity_mps[0]);
+  const auto vy = static_cast<double>(t.velocity_mps[1]);
   const double wvx = c0 * vx - s0 * vy, wvy = s0 * vx + c0 * vy;
   s.position_m = {static_cast<float>(entry_.x_m + c0 * px - s0 * py),
                   static_cast<float>(entry_.y_m + s0 * px + c0 * py), t.position_m[2]};
@@ -254,6 +257,13 @@ void DroneBridge::publish_link(Clock::time_point now) {
                                     static_cast<double>(d_sent + d_lost));
   }
   const bool heard = state_ == idl::LinkState::kConnected && d_recv > 0;
+  if (!round_trips_ms_.empty()) {
+    std::vector<double> rtt;
+    for (const auto& r : round_trips_ms_) rtt.push_back(r.second);
+    std::nth_element(rtt.begin(), rtt.begin() + static_cast<std::ptrdiff_t>(rtt.size() / 2),
+                     rtt.end());
+    s.latency_ms = static_cast<float>(rtt[rtt.size() / 2]);
+  }
   s.quality_pct = heard ? static_cast<std::uint8_t>(std::lround(100.0f - s.loss_pct)) : 0;
   s.link_state = state_;
   s.protocol_version = state_ == idl::LinkState::kConnected ? client_.protocol().version : 0;
@@ -310,6 +320,16 @@ void DroneBridge::run(const std::atomic<bool>& stop) {
     }
     apply_commands(now);
     stream(now);
+    // Link latency: a timed echo four times a second (LinkStatus.latency_ms, the median).
+    for (double ms : client_.take_round_trips_ms()) round_trips_ms_.emplace_back(now, ms);
+    while (!round_trips_ms_.empty() &&
+           now - round_trips_ms_.front().first > std::chrono::seconds(1)) {
+      round_trips_ms_.pop_front();
+    }
+    if (now >= next_echo_) {
+      client_.send_echo();
+      next_echo_ = now + std::chrono::milliseconds(250);
+    }
     // Not flying it: keep the link alive anyway, or the drone's link watchdog deletes the log
     // blocks after 1 s (crtp.md §7). A null packet; a radio link's polling does the same.
     if (!streaming_ && now - last_keepalive_ >= std::chrono::milliseconds(100)) {

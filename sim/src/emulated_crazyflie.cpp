@@ -461,17 +461,19 @@ double EmulatedCrazyflie::log_value(std::uint16_t var_id) const noexcept {
                       s.flight_mode == idl::FlightMode::kTakingOff ||
                       s.flight_mode == idl::FlightMode::kLanding;
   switch (var_id) {
-    case kX: return s.position_m[0];
-    case kY: return s.position_m[1];
-    case kZ: return s.position_m[2];
-    case kVx: return s.velocity_mps[0];
-    case kVy: return s.velocity_mps[1];
-    case kVz: return s.velocity_mps[2];
-    case kRoll: return s.roll_deg;
-    case kPitch: return -s.pitch_deg;  // stateEstimate.pitch keeps the legacy inverted sign
-    case kYaw: return s.yaw_deg;
-    case kVbat: return s.battery_v;
-    case kVbatMv: return std::round(s.battery_v * 1000.0f);
+    case kX: return static_cast<double>(s.position_m[0]);
+    case kY: return static_cast<double>(s.position_m[1]);
+    case kZ: return static_cast<double>(s.position_m[2]);
+    case kVx: return static_cast<double>(s.velocity_mps[0]);
+    case kVy: return static_cast<double>(s.velocity_mps[1]);
+    case kVz: return static_cast<double>(s.velocity_mps[2]);
+    case kRoll: return static_cast<double>(s.roll_deg);
+    case kPitch:
+      return -static_cast<double>(
+          s.pitch_deg);  // stateEstimate.pitch keeps the legacy inverted sign
+    case kYaw: return static_cast<double>(s.yaw_deg);
+    case kVbat: return static_cast<double>(s.battery_v);
+    case kVbatMv: return std::round(static_cast<double>(s.battery_v) * 1000.0);
     case kPmState: return static_cast<double>(s.battery_state);
     case kSupervisorInfo: {
       std::uint32_t bits = 0;
@@ -485,8 +487,8 @@ double EmulatedCrazyflie::log_value(std::uint16_t var_id) const noexcept {
     }
     case kRssi: return 40;
     case kFlightMode: return static_cast<double>(s.flight_mode);
-    case kBodyVx: return s.body_velocity_mps[0];
-    case kBodyVy: return s.body_velocity_mps[1];
+    case kBodyVx: return static_cast<double>(s.body_velocity_mps[0]);
+    case kBodyVy: return static_cast<double>(s.body_velocity_mps[1]);
     default: return 0.0;
   }
 }

@@ -71,6 +71,7 @@ class CrazyflieClient {
     std::uint64_t telemetry = 0;
     std::uint64_t reboots = 0;  ///< the drone's clock went back
     std::uint64_t console_bytes = 0;
+    std::uint64_t hl_refused = 0;  ///< take-off/land refused (EBUSY: setpoints not released)
   };
 
   CrazyflieClient(Link& link, Options options);
@@ -98,6 +99,10 @@ class CrazyflieClient {
   void take_off(float height_m, float duration_s);
   void land(float height_m, float duration_s);
   void emergency_stop();
+  /// A link echo (port 15, channel 0, answered by the firmware's link layer) whose round trip
+  /// is timed: `take_round_trips_ms()`.
+  void send_echo();
+  [[nodiscard]] std::vector<double> take_round_trips_ms();
 
   /// Parameters by full name ("group.name"), from the param TOC. nullopt / false with
   /// `error()` set: unknown name, read-only (the firmware does not answer), no reply.
@@ -147,6 +152,9 @@ class CrazyflieClient {
   bool have_mode_ = false;
   std::vector<Block> blocks_;
   std::optional<CrazyflieTelemetry> telemetry_;
+  std::uint32_t echo_tag_ = 0;
+  std::vector<std::pair<std::uint32_t, std::chrono::steady_clock::time_point>> echoes_;
+  std::vector<double> round_trips_ms_;
 };
 
 }  // namespace tofpilot::bridge

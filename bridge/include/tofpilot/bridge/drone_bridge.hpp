@@ -102,6 +102,8 @@ class DroneBridge {
   bool reported_absent_ = false;
   Clock::time_point last_telemetry_{};
   Clock::time_point last_keepalive_{};
+  Clock::time_point next_echo_{};
+  std::deque<std::pair<Clock::time_point, double>> round_trips_ms_;  // the last second's
   Clock::time_point next_connect_{};
   Clock::time_point next_link_{};
   Clock::time_point next_setpoint_{};
