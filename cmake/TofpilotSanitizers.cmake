@@ -9,3 +9,9 @@ if(TOFPILOT_SANITIZER)
   add_link_options(-fsanitize=${TOFPILOT_SANITIZER})
   add_compile_definitions(TOFPILOT_SANITIZED=1)
 endif()
+
+# libFuzzer's coverage in every library the fuzzers link, not only in each fuzzer's own file:
+# without it the fuzzers saw 14 (CRTP) and 97 (client) edges and fuzzed the parsers blind.
+if(TOFPILOT_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
