@@ -25,13 +25,6 @@ CrtpPacket packet(CrtpPort port, std::uint8_t channel) noexcept {
 }
 
 template <typename T>
-void put(CrtpPacket* p, T v) noexcept {
-  if (p->size + sizeof(T) > kCrtpMaxPayload) return;
-  std::memcpy(p->payload.data() + p->size, &v, sizeof(T));
-  p->size = static_cast<std::uint8_t>(p->size + sizeof(T));
-}
-
-template <typename T>
 std::optional<double> read_as(std::span<const std::uint8_t> b, std::size_t offset) noexcept {
   const auto v = read_le<T>(b, offset);
   if (!v) return std::nullopt;
@@ -79,14 +72,14 @@ const TocItem* Toc::find(std::string_view full_name) const {
 
 CrtpPacket toc_info_request(CrtpPort port) noexcept {
   CrtpPacket p = packet(port, 0);
-  put<std::uint8_t>(&p, kTocGetInfoV2);
+  append_le<std::uint8_t>(&p, kTocGetInfoV2);
   return p;
 }
 
 CrtpPacket toc_item_request(CrtpPort port, std::uint16_t id) noexcept {
   CrtpPacket p = packet(port, 0);
-  put<std::uint8_t>(&p, kTocGetItemV2);
-  put<std::uint16_t>(&p, id);
+  append_le<std::uint8_t>(&p, kTocGetItemV2);
+  append_le<std::uint16_t>(&p, id);
   return p;
 }
 
@@ -236,40 +229,40 @@ std::optional<CrtpPacket> log_create_block(std::uint8_t block_id,
   }
   if (bytes > kLogMaxValueBytes) return std::nullopt;
   CrtpPacket p = packet(CrtpPort::kLog, 1);
-  put<std::uint8_t>(&p, kLogCreateBlockV2);
-  put<std::uint8_t>(&p, block_id);
+  append_le<std::uint8_t>(&p, kLogCreateBlockV2);
+  append_le<std::uint8_t>(&p, block_id);
   for (const LogOp& op : ops) {
-    put<std::uint8_t>(&p, static_cast<std::uint8_t>(op.type & 0x0F));
-    put<std::uint16_t>(&p, op.var_id);
+    append_le<std::uint8_t>(&p, static_cast<std::uint8_t>(op.type & 0x0F));
+    append_le<std::uint16_t>(&p, op.var_id);
   }
   return p;
 }
 
 CrtpPacket log_start_block(std::uint8_t block_id, std::uint16_t period_ms) noexcept {
   CrtpPacket p = packet(CrtpPort::kLog, 1);
-  put<std::uint8_t>(&p, kLogStartBlockV2);
-  put<std::uint8_t>(&p, block_id);
-  put<std::uint16_t>(&p, period_ms);
+  append_le<std::uint8_t>(&p, kLogStartBlockV2);
+  append_le<std::uint8_t>(&p, block_id);
+  append_le<std::uint16_t>(&p, period_ms);
   return p;
 }
 
 CrtpPacket log_stop_block(std::uint8_t block_id) noexcept {
   CrtpPacket p = packet(CrtpPort::kLog, 1);
-  put<std::uint8_t>(&p, kLogStopBlock);
-  put<std::uint8_t>(&p, block_id);
+  append_le<std::uint8_t>(&p, kLogStopBlock);
+  append_le<std::uint8_t>(&p, block_id);
   return p;
 }
 
 CrtpPacket log_delete_block(std::uint8_t block_id) noexcept {
   CrtpPacket p = packet(CrtpPort::kLog, 1);
-  put<std::uint8_t>(&p, kLogDeleteBlock);
-  put<std::uint8_t>(&p, block_id);
+  append_le<std::uint8_t>(&p, kLogDeleteBlock);
+  append_le<std::uint8_t>(&p, block_id);
   return p;
 }
 
 CrtpPacket log_reset() noexcept {
   CrtpPacket p = packet(CrtpPort::kLog, 1);
-  put<std::uint8_t>(&p, kLogReset);
+  append_le<std::uint8_t>(&p, kLogReset);
   return p;
 }
 
@@ -388,14 +381,14 @@ std::size_t write_param_value(double v, std::uint8_t t, std::span<std::uint8_t> 
 
 CrtpPacket param_read_request(std::uint16_t id) noexcept {
   CrtpPacket p = packet(CrtpPort::kParam, 1);
-  put<std::uint16_t>(&p, id);
+  append_le<std::uint16_t>(&p, id);
   return p;
 }
 
 std::optional<CrtpPacket> param_write_request(std::uint16_t id, std::uint8_t t,
                                               double value) noexcept {
   CrtpPacket p = packet(CrtpPort::kParam, 2);
-  put<std::uint16_t>(&p, id);
+  append_le<std::uint16_t>(&p, id);
   const std::size_t n =
       write_param_value(value, t, std::span<std::uint8_t>(p.payload).subspan(p.size));
   if (n == 0) return std::nullopt;

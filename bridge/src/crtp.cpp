@@ -80,10 +80,7 @@ class PayloadWriter {
   }
   template <typename T>
   PayloadWriter& put(T v) noexcept {
-    if (p_.size + sizeof(T) <= kCrtpMaxPayload) {
-      std::memcpy(p_.payload.data() + p_.size, &v, sizeof(T));
-      p_.size = static_cast<std::uint8_t>(p_.size + sizeof(T));
-    }
+    append_le(&p_, v);
     return *this;
   }
   [[nodiscard]] CrtpPacket packet() const noexcept { return p_; }

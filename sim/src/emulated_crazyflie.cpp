@@ -100,13 +100,6 @@ CrtpPacket reply(CrtpPort port, std::uint8_t channel, std::initializer_list<std:
   return p;
 }
 
-template <typename T>
-void put(CrtpPacket* p, T v) {
-  if (p->size + sizeof(T) > bridge::kCrtpMaxPayload) return;
-  std::memcpy(p->payload.data() + p->size, &v, sizeof(T));
-  p->size = static_cast<std::uint8_t>(p->size + sizeof(T));
-}
-
 }  // namespace
 
 EmulatedCrazyflie::EmulatedCrazyflie(std::uint16_t drone_id, EmulatedCrazyflieConfig config)
@@ -228,11 +221,11 @@ void EmulatedCrazyflie::on_toc(const CrtpPacket& p, const bridge::Toc& toc, bool
   const auto port = static_cast<CrtpPort>(toc.port);
   if (p.size >= 1 && p.payload[0] == bridge::kTocGetInfoV2) {
     CrtpPacket r = reply(port, 0, {bridge::kTocGetInfoV2});
-    put<std::uint16_t>(&r, static_cast<std::uint16_t>(toc.items.size()));
-    put<std::uint32_t>(&r, toc.crc);
+    bridge::append_le<std::uint16_t>(&r, static_cast<std::uint16_t>(toc.items.size()));
+    bridge::append_le<std::uint32_t>(&r, toc.crc);
     if (is_log) {
-      put<std::uint8_t>(&r, static_cast<std::uint8_t>(kMaxBlocks));
-      put<std::uint8_t>(&r, static_cast<std::uint8_t>(kMaxOps));
+      bridge::append_le<std::uint8_t>(&r, static_cast<std::uint8_t>(kMaxBlocks));
+      bridge::append_le<std::uint8_t>(&r, static_cast<std::uint8_t>(kMaxOps));
     }
     send(r);
     return;
@@ -246,12 +239,12 @@ void EmulatedCrazyflie::on_toc(const CrtpPacket& p, const bridge::Toc& toc, bool
     }
     const bridge::TocItem& item = toc.items[id];
     CrtpPacket r = reply(port, 0, {bridge::kTocGetItemV2});
-    put<std::uint16_t>(&r, id);
-    put<std::uint8_t>(&r, item.type);
-    for (char c : item.group) put<char>(&r, c);
-    put<char>(&r, '\0');
-    for (char c : item.name) put<char>(&r, c);
-    put<char>(&r, '\0');
+    bridge::append_le<std::uint16_t>(&r, id);
+    bridge::append_le<std::uint8_t>(&r, item.type);
+    for (char c : item.group) bridge::append_le<char>(&r, c);
+    bridge::append_le<char>(&r, '\0');
+    for (char c : item.name) bridge::append_le<char>(&r, c);
+    bridge::append_le<char>(&r, '\0');
     send(r);
     return;
   }

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -79,6 +80,16 @@ std::size_t encode_crtp(const CrtpPacket& p,
 template <typename T>
 [[nodiscard]] std::optional<T> read_le(std::span<const std::uint8_t> bytes,
                                        std::size_t offset) noexcept;
+
+/// Appends `v` (little-endian, as the host) to `p`'s payload; false, and nothing written, if it
+/// would pass the 30-byte bound.
+template <typename T>
+bool append_le(CrtpPacket* p, T v) noexcept {
+  if (p->size + sizeof(T) > kCrtpMaxPayload) return false;
+  std::memcpy(p->payload.data() + p->size, &v, sizeof(T));
+  p->size = static_cast<std::uint8_t>(p->size + sizeof(T));
+  return true;
+}
 
 // ---- commands the bridge sends (crtp.md §3-6) ----------------------------------------------
 
