@@ -1,9 +1,15 @@
 # SPDX-License-Identifier: Apache-2.0
 # tofpilot::ground — the ground station (monitor and commands); `tofpilot ground` in apps/.
-add_library(tofpilot_ground STATIC src/station.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOFPILOT_ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(TOFPILOT_LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(ZLIB REQUIRED)
+
+add_library(tofpilot_ground STATIC src/station.cpp src/mcap_writer.cpp src/mcap_reader.cpp)
 add_library(tofpilot::ground ALIAS tofpilot_ground)
 target_include_directories(tofpilot_ground PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl)
+target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl
+                      PRIVATE PkgConfig::TOFPILOT_ZSTD PkgConfig::TOFPILOT_LZ4 ZLIB::ZLIB)
 tofpilot_warnings(tofpilot_ground)
 
 add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp)

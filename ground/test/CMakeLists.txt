@@ -5,3 +5,5 @@ target_include_directories(ground_station_test PRIVATE ${CMAKE_SOURCE_DIR}/idl/d
                            ${CMAKE_SOURCE_DIR}/tests)
 tofpilot_warnings(ground_station_test)
 tofpilot_add_netns_test(ground_station_test "ground;dds;netns" $<TARGET_FILE:ground_station_test>)
+
+tofpilot_add_gtest(SRC mcap_test.cpp LINKLIBS tofpilot::ground)
