@@ -18,6 +18,7 @@ struct TopicSpec {
   std::string name;
   std::string type_name;
   idl::QosProfile qos;
+  int history_depth = 0;  ///< 0 = the QoS profile's
 };
 
 /// The QoS classes of topics.hpp in vendor-neutral terms.
@@ -29,6 +30,12 @@ struct QosSpec {
   std::optional<std::chrono::milliseconds> liveliness_lease;
 };
 QosSpec qos_spec(idl::QosProfile profile) noexcept;
+/// The topic's QoS with its history depth override.
+inline QosSpec qos_spec(const TopicSpec& t) noexcept {
+  QosSpec q = qos_spec(t.qos);
+  if (t.history_depth > 0) q.depth = t.history_depth;
+  return q;
+}
 
 /// EndpointStatus as the middleware threads update it.
 struct AtomicStatus {
@@ -64,6 +71,23 @@ class ReaderBackend {
   [[nodiscard]] virtual EndpointStatus status() const = 0;
 };
 
+class RawWriterBackend {
+ public:
+  virtual ~RawWriterBackend() = default;
+  virtual bool write(std::span<const std::uint8_t> payload) = 0;
+  virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;
+  [[nodiscard]] virtual EndpointStatus status() const = 0;
+};
+
+class RawReaderBackend {
+ public:
+  virtual ~RawReaderBackend() = default;
+  /// Takes one sample with valid data (reception_timestamp_ns left for the caller).
+  virtual bool take_one(SerializedSample* out) = 0;
+  virtual void set_data_callback(std::function<void()> callback) = 0;
+  [[nodiscard]] virtual EndpointStatus status() const = 0;
+};
+
 /// RTPS vendor ids (the first two bytes of a GUID prefix by convention, and PID_VENDORID).
 std::string vendor_name(std::uint8_t hi, std::uint8_t lo);
 
@@ -78,6 +102,10 @@ class ParticipantBackend {
                                                                   const idl::Name* tag) = 0;
   TOFPILOT_MESSAGES(TOFPILOT_BACKEND_FACTORY)
 #undef TOFPILOT_BACKEND_FACTORY
+  virtual std::unique_ptr<RawWriterBackend> create_raw_writer(const TopicSpec& topic,
+                                                              idl::MessageKind kind) = 0;
+  virtual std::unique_ptr<RawReaderBackend> create_raw_reader(const TopicSpec& topic,
+                                                              idl::MessageKind kind) = 0;
 };
 
 std::unique_ptr<ParticipantBackend> make_fastdds_backend(const ParticipantConfig& config);

@@ -8,10 +8,12 @@
 #include <mutex>
 
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
 #include "backend.hpp"
 
 #include "tofpilot/dds/raw_baseline.hpp"
+#include "tofpilot/idl/cdr.hpp"
 #include "tofpilot/msg/avoidance_decision.h"
 #include "tofpilot/msg/command.h"
 #include "tofpilot/msg/depth_frame.h"
@@ -193,6 +195,90 @@ class CycReader final : public ReaderBackend<Neutral> {
   AtomicStatus status_;
 };
 
+// ---- raw (serialized) endpoints ------------------------------------------------------------
+
+// Cyclone 0.10 has no public way to build a serdata for dds_writecdr from bytes: the payload
+// is decoded by our codec (already checked by RawWriter) and written typed. For our @final
+// types that puts the same bytes on the wire.
+template <typename Neutral>
+class CycRawWriter final : public RawWriterBackend {
+ public:
+  CycRawWriter(dds_entity_t participant, dds_entity_t topic, const QosSpec& qos)
+      : typed_(participant, topic, qos) {}
+  bool write(std::span<const std::uint8_t> payload) override {
+    Neutral msg{};
+    if (idl::cdr::decode(payload, &msg)) return false;
+    return typed_.write(msg);
+  }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return typed_.wait_for_acknowledgments(timeout);
+  }
+  EndpointStatus status() const override { return typed_.status(); }
+
+ private:
+  CycWriter<Neutral> typed_;
+};
+
+// dds_takecdr hands out the received serdata; its serialized form is the SerializedPayload
+// with the encapsulation header (dds.md §9.1).
+class CycRawReader final : public RawReaderBackend {
+ public:
+  CycRawReader(dds_entity_t participant, dds_entity_t topic, const QosSpec& qos) {
+    const Qos q(qos);
+    dds_listener_t* l = dds_create_listener(this);
+    dds_lset_data_available(l, [](dds_entity_t, void* self) {
+      auto* r = static_cast<CycRawReader*>(self);
+      std::lock_guard<std::mutex> lock(r->callback_mutex_);
+      if (r->callback_) r->callback_();
+    });
+    dds_lset_subscription_matched(
+        l, [](dds_entity_t, const dds_subscription_matched_status_t s, void* self) {
+          static_cast<CycRawReader*>(self)->status_.matched = s.current_count;
+        });
+    dds_lset_requested_incompatible_qos(
+        l, [](dds_entity_t, const dds_requested_incompatible_qos_status_t s, void* self) {
+          static_cast<CycRawReader*>(self)->status_.incompatible_qos = s.total_count;
+        });
+    reader_ = dds_create_reader(participant, topic, q.get(), l);
+    dds_delete_listener(l);
+    if (reader_ < 0) throw DdsError("cyclone: cannot create a raw reader: " + error_text(reader_));
+  }
+  ~CycRawReader() override {
+    dds_set_listener(reader_, nullptr);
+    dds_delete(reader_);
+  }
+  bool take_one(SerializedSample* out) override {
+    for (;;) {
+      ddsi_serdata* sd = nullptr;
+      dds_sample_info_t info;
+      const dds_return_t n = dds_takecdr(reader_, &sd, 1, &info, DDS_ANY_STATE);
+      if (n <= 0) return false;
+      if (!info.valid_data) {
+        ddsi_serdata_unref(sd);
+        continue;
+      }
+      const std::uint32_t size = ddsi_serdata_size(sd);
+      out->payload.resize(size);
+      ddsi_serdata_to_ser(sd, 0, size, out->payload.data());
+      ddsi_serdata_unref(sd);
+      out->source_timestamp_ns =
+          info.source_timestamp > 0 ? static_cast<std::uint64_t>(info.source_timestamp) : 0;
+      return true;
+    }
+  }
+  void set_data_callback(std::function<void()> callback) override {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    callback_ = std::move(callback);
+  }
+  EndpointStatus status() const override { return status_.load(); }
+
+ private:
+  dds_entity_t reader_ = 0;
+  std::mutex callback_mutex_;
+  std::function<void()> callback_;
+  AtomicStatus status_;
+};
+
 // Domains we created with an explicit configuration, shared by the participants of this
 // process (dds_create_domain works once per domain id; deleting it deletes its participants).
 struct DomainRegistry {
@@ -247,19 +333,41 @@ class CycParticipant final : public ParticipantBackend {
     release_domain();
   }
 
-#define TOFPILOT_CYC_FACTORY(Name, snake, FIELDS)                                               \
-  std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& t, const idl::Name*) \
-      override {                                                                                \
-    return std::make_unique<CycWriter<idl::Name>>(participant_, topic<idl::Name>(t),            \
-                                                  qos_spec(t.qos));                             \
-  }                                                                                             \
-  std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& t, const idl::Name*) \
-      override {                                                                                \
-    return std::make_unique<CycReader<idl::Name>>(participant_, topic<idl::Name>(t),            \
-                                                  qos_spec(t.qos));                             \
+#define TOFPILOT_CYC_FACTORY(Name, snake, FIELDS)                                                  \
+  std::unique_ptr<WriterBackend<idl::Name>> create_writer(const TopicSpec& t, const idl::Name*)    \
+      override {                                                                                   \
+    return std::make_unique<CycWriter<idl::Name>>(participant_, topic<idl::Name>(t), qos_spec(t)); \
+  }                                                                                                \
+  std::unique_ptr<ReaderBackend<idl::Name>> create_reader(const TopicSpec& t, const idl::Name*)    \
+      override {                                                                                   \
+    return std::make_unique<CycReader<idl::Name>>(participant_, topic<idl::Name>(t), qos_spec(t)); \
   }
   TOFPILOT_MESSAGES(TOFPILOT_CYC_FACTORY)
 #undef TOFPILOT_CYC_FACTORY
+
+  std::unique_ptr<RawWriterBackend> create_raw_writer(const TopicSpec& t,
+                                                      idl::MessageKind kind) override {
+    switch (kind) {
+#define TOFPILOT_CYC_RAW_WRITER(Name, snake, FIELDS)                                    \
+  case idl::MessageKind::k##Name:                                                       \
+    return std::make_unique<CycRawWriter<idl::Name>>(participant_, topic<idl::Name>(t), \
+                                                     qos_spec(t));
+      TOFPILOT_MESSAGES(TOFPILOT_CYC_RAW_WRITER)
+#undef TOFPILOT_CYC_RAW_WRITER
+    }
+    throw DdsError("cyclone: unknown message kind");
+  }
+  std::unique_ptr<RawReaderBackend> create_raw_reader(const TopicSpec& t,
+                                                      idl::MessageKind kind) override {
+    switch (kind) {
+#define TOFPILOT_CYC_RAW_READER(Name, snake, FIELDS) \
+  case idl::MessageKind::k##Name:                    \
+    return std::make_unique<CycRawReader>(participant_, topic<idl::Name>(t), qos_spec(t));
+      TOFPILOT_MESSAGES(TOFPILOT_CYC_RAW_READER)
+#undef TOFPILOT_CYC_RAW_READER
+    }
+    throw DdsError("cyclone: unknown message kind");
+  }
 
   std::vector<DiscoveredEndpoint> discovered_endpoints() override {
     std::vector<DiscoveredEndpoint> out;

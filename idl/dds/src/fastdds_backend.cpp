@@ -4,10 +4,12 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <set>
 #include <thread>
+#include <vector>
 
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -21,14 +23,17 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/utils/md5.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "backend.hpp"
 
 #include "tofpilot/dds/raw_baseline.hpp"
+#include "tofpilot/idl/cdr.hpp"
 #include "tofpilot/msg/avoidance_decisionPubSubTypes.h"
 #include "tofpilot/msg/commandPubSubTypes.h"
 #include "tofpilot/msg/depth_framePubSubTypes.h"
@@ -281,6 +286,155 @@ class FastReader final : public ReaderBackend<Neutral>, public fdds::DataReaderL
   AtomicStatus status_;
 };
 
+// ---- raw (serialized) endpoints: a pass-through type --------------------------------------
+
+struct RawData {
+  std::vector<std::uint8_t> bytes;
+};
+
+// Copies SerializedPayloads in and out unchanged, under the real type's name: it matches the
+// generated type of either vendor (Fast DDS 2.9 announces no type information, dds.md §4).
+class RawPubSubType final : public fdds::TopicDataType {
+ public:
+  RawPubSubType(const std::string& type_name, idl::MessageKind kind) {
+    setName(type_name.c_str());
+    // Our payloads have a fixed size; +4 leaves room for submessage alignment like fastddsgen.
+    m_typeSize = static_cast<std::uint32_t>(idl::cdr::max_encoded_size(kind) + 4);
+    m_isGetKeyDefined = true;  // every tofpilot type is keyed by drone_id
+  }
+  bool serialize(void* data, frtps::SerializedPayload_t* payload) override {
+    const auto& b = static_cast<RawData*>(data)->bytes;
+    if (b.size() < idl::cdr::kEncapsulationBytes || b.size() > payload->max_size) return false;
+    std::memcpy(payload->data, b.data(), b.size());
+    payload->length = static_cast<std::uint32_t>(b.size());
+    payload->encapsulation = (b[1] & 1) != 0 ? CDR_LE : CDR_BE;
+    return true;
+  }
+  bool deserialize(frtps::SerializedPayload_t* payload, void* data) override {
+    static_cast<RawData*>(data)->bytes.assign(payload->data, payload->data + payload->length);
+    return true;
+  }
+  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
+    return [data] { return static_cast<std::uint32_t>(static_cast<RawData*>(data)->bytes.size()); };
+  }
+  void* createData() override { return new RawData(); }
+  void deleteData(void* data) override { delete static_cast<RawData*>(data); }
+  // The key hash as fastddsgen computes it: drone_id big-endian, zero-padded to 16 bytes
+  // (MD5 of those 2 bytes when asked).
+  bool getKey(void* data, frtps::InstanceHandle_t* handle, bool force_md5) override {
+    const auto id = idl::cdr::peek_drone_id(static_cast<RawData*>(data)->bytes).value_or(0);
+    std::uint8_t key[2] = {static_cast<std::uint8_t>(id >> 8), static_cast<std::uint8_t>(id)};
+    for (std::size_t i = 0; i < 16; ++i) handle->value[i] = 0;
+    if (force_md5) {
+      MD5 md5;
+      md5.init();
+      md5.update(key, 2);
+      md5.finalize();
+      for (std::size_t i = 0; i < 16; ++i) handle->value[i] = md5.digest[i];
+    } else {
+      handle->value[0] = key[0];
+      handle->value[1] = key[1];
+    }
+    return true;
+  }
+};
+
+std::uint64_t to_ns(const frtps::Time_t& t) {
+  return t.seconds() < 0 ? 0 : static_cast<std::uint64_t>(t.to_ns());
+}
+
+class FastRawWriter final : public RawWriterBackend, public fdds::DataWriterListener {
+ public:
+  FastRawWriter(fdds::Publisher* publisher, fdds::Topic* topic, const QosSpec& qos)
+      : publisher_(publisher) {
+    fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+    apply(qos, &q);
+    if (qos.reliable) {
+      q.reliable_writer_qos().times.heartbeatPeriod = to_duration(std::chrono::milliseconds(100));
+    }
+    writer_ = publisher_->create_datawriter(topic, q, this, fdds::StatusMask::all());
+    if (writer_ == nullptr) {
+      throw DdsError("fastdds: cannot create a raw writer on '" + topic->get_name() + "'");
+    }
+  }
+  ~FastRawWriter() override { publisher_->delete_datawriter(writer_); }
+  bool write(std::span<const std::uint8_t> payload) override {
+    data_.bytes.assign(payload.begin(), payload.end());
+    return writer_->write(&data_);
+  }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return writer_->wait_for_acknowledgments(to_duration(timeout)) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+  EndpointStatus status() const override { return status_.load(); }
+  void on_publication_matched(fdds::DataWriter*,
+                              const fdds::PublicationMatchedStatus& info) override {
+    status_.matched = static_cast<std::uint32_t>(info.current_count);
+  }
+  void on_offered_incompatible_qos(fdds::DataWriter*,
+                                   const fdds::OfferedIncompatibleQosStatus& s) override {
+    status_.incompatible_qos = static_cast<std::uint64_t>(s.total_count);
+  }
+
+ private:
+  fdds::Publisher* publisher_;
+  fdds::DataWriter* writer_ = nullptr;
+  RawData data_;
+  AtomicStatus status_;
+};
+
+class FastRawReader final : public RawReaderBackend, public fdds::DataReaderListener {
+ public:
+  FastRawReader(fdds::Subscriber* subscriber, fdds::Topic* topic, const QosSpec& qos)
+      : subscriber_(subscriber) {
+    fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+    apply(qos, &q);
+    reader_ = subscriber_->create_datareader(topic, q, this, fdds::StatusMask::all());
+    if (reader_ == nullptr) {
+      throw DdsError("fastdds: cannot create a raw reader on '" + topic->get_name() + "'");
+    }
+  }
+  ~FastRawReader() override {
+    reader_->set_listener(nullptr);
+    subscriber_->delete_datareader(reader_);
+  }
+  bool take_one(SerializedSample* out) override {
+    RawData data;
+    fdds::SampleInfo info;
+    while (reader_->take_next_sample(&data, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      out->payload = std::move(data.bytes);
+      out->source_timestamp_ns = to_ns(info.source_timestamp);
+      return true;
+    }
+    return false;
+  }
+  void set_data_callback(std::function<void()> callback) override {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    callback_ = std::move(callback);
+  }
+  EndpointStatus status() const override { return status_.load(); }
+  void on_data_available(fdds::DataReader*) override {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    if (callback_) callback_();
+  }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& info) override {
+    status_.matched = static_cast<std::uint32_t>(info.current_count);
+  }
+  void on_requested_incompatible_qos(fdds::DataReader*,
+                                     const fdds::RequestedIncompatibleQosStatus& s) override {
+    status_.incompatible_qos = static_cast<std::uint64_t>(s.total_count);
+  }
+
+ private:
+  fdds::Subscriber* subscriber_;
+  fdds::DataReader* reader_ = nullptr;
+  std::mutex callback_mutex_;
+  std::function<void()> callback_;
+  AtomicStatus status_;
+};
+
 class FastParticipant final : public ParticipantBackend, public fdds::DomainParticipantListener {
  public:
   explicit FastParticipant(const ParticipantConfig& config) {
@@ -334,6 +488,15 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
   TOFPILOT_MESSAGES(TOFPILOT_FAST_FACTORY)
 #undef TOFPILOT_FAST_FACTORY
 
+  std::unique_ptr<RawWriterBackend> create_raw_writer(const TopicSpec& t,
+                                                      idl::MessageKind kind) override {
+    return std::make_unique<FastRawWriter>(publisher_, raw_topic(t, kind), qos_spec(t));
+  }
+  std::unique_ptr<RawReaderBackend> create_raw_reader(const TopicSpec& t,
+                                                      idl::MessageKind kind) override {
+    return std::make_unique<FastRawReader>(subscriber_, raw_topic(t, kind), qos_spec(t));
+  }
+
   std::vector<DiscoveredEndpoint> discovered_endpoints() override {
     std::lock_guard<std::mutex> lock(discovery_mutex_);
     std::vector<DiscoveredEndpoint> out;
@@ -383,9 +546,35 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
   }
 
  private:
+  // A type name is registered either typed or raw in one participant.
+  void claim_type(const std::string& type_name, bool raw) {
+    const auto [it, inserted] = type_is_raw_.emplace(type_name, raw);
+    if (!inserted && it->second != raw) {
+      throw DdsError("fastdds: " + type_name + " is already used " + (raw ? "typed" : "raw") +
+                     " by this participant; use a separate participant for raw endpoints");
+    }
+  }
+
+  fdds::Topic* raw_topic(const TopicSpec& t, idl::MessageKind kind) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    claim_type(t.type_name, true);
+    if (auto it = topics_.find(t.name); it != topics_.end()) return it->second;
+    if (participant_->find_type(t.type_name).empty()) {
+      fdds::TypeSupport type(new RawPubSubType(t.type_name, kind));
+      type.register_type(participant_);
+    }
+    fdds::TopicQos tq = fdds::TOPIC_QOS_DEFAULT;
+    apply(qos_spec(t.qos), &tq);
+    fdds::Topic* topic = participant_->create_topic(t.name, t.type_name, tq);
+    if (topic == nullptr) throw DdsError("fastdds: cannot create topic '" + t.name + "'");
+    topics_.emplace(t.name, topic);
+    return topic;
+  }
+
   template <typename Neutral>
   fdds::Topic* topic(const TopicSpec& t) {
     std::lock_guard<std::mutex> lock(mutex_);
+    claim_type(t.type_name, false);
     if (auto it = topics_.find(t.name); it != topics_.end()) return it->second;
     fdds::TypeSupport type(new typename FastTypes<Neutral>::PubSub());
     if (type.get_type_name() != t.type_name) {
@@ -407,6 +596,7 @@ class FastParticipant final : public ParticipantBackend, public fdds::DomainPart
   fdds::Subscriber* subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, fdds::Topic*> topics_;
+  std::map<std::string, bool> type_is_raw_;
   std::mutex discovery_mutex_;
   std::map<frtps::GUID_t, DiscoveredEndpoint> endpoints_;
   std::map<frtps::GuidPrefix_t, std::string> vendors_;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tofpilot/dds/participant.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -9,6 +11,8 @@
 #include <mutex>
 
 #include "backend.hpp"
+
+#include "tofpilot/idl/cdr.hpp"
 
 namespace tofpilot::dds {
 
@@ -342,9 +346,13 @@ detail::TopicSpec topic_spec(const std::string& name, std::optional<idl::QosProf
   if (name.empty() || name == base.name) {
     return {std::string(base.name), std::string(base.type_name), profile};
   }
-  if (const auto t = idl::find_topic(name); t && t->kind != kind_of<Msg>()) {
-    throw DdsError("topic '" + name + "' carries " + std::string(idl::to_string(t->kind)) +
-                   ", not " + std::string(idl::to_string(kind_of<Msg>())));
+  if (const auto t = idl::find_topic(name)) {
+    if (t->kind != kind_of<Msg>()) {
+      throw DdsError("topic '" + name + "' carries " + std::string(idl::to_string(t->kind)) +
+                     ", not " + std::string(idl::to_string(kind_of<Msg>())));
+    }
+    // Another table topic of the same type (tofpilot/truth): its own QoS.
+    return {name, std::string(base.type_name), qos.value_or(t->qos)};
   }
   // A custom name (tests, namespacing): same type and QoS as the table's topic of that type.
   return {name, std::string(base.type_name), profile};
@@ -365,6 +373,136 @@ std::unique_ptr<Reader<Msg>> Participant::create_reader(const ReaderOptions& opt
   const Msg* tag = nullptr;
   return std::make_unique<Reader<Msg>>(
       backend_->create_reader(topic_spec<Msg>(options.topic, options.qos), tag), options.drone);
+}
+
+// ---- raw endpoints ------------------------------------------------------------------------
+
+RawWriter::RawWriter(std::unique_ptr<detail::RawWriterBackend> backend, idl::MessageKind kind)
+    : backend_(std::move(backend)), kind_(kind) {}
+RawWriter::~RawWriter() = default;
+
+bool RawWriter::write(std::span<const std::uint8_t> payload) {
+  if (idl::cdr::check(kind_, payload)) {
+    ++counters_.invalid[static_cast<std::size_t>(InvalidReason::kOutOfRange)];
+    return false;
+  }
+  if (!backend_->write(payload)) return false;
+  ++counters_.passed;
+  return true;
+}
+bool RawWriter::wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+  return backend_->wait_for_acknowledgments(timeout);
+}
+EndpointStatus RawWriter::status() const { return backend_->status(); }
+SampleCounters RawWriter::counters() const { return counters_; }
+
+// Same locking scheme as Reader<Msg>::State (see there).
+struct RawReader::State {
+  std::unique_ptr<detail::RawReaderBackend> backend;
+  std::mutex take_mutex;
+  std::mutex signal_mutex;
+  std::condition_variable cv;
+  bool pending = true;
+  std::atomic<bool> listener_mode{false};
+  std::function<void(SerializedSample&&)> on_sample;
+  std::atomic<std::uint64_t> received{0};
+  void raise_pending() {
+    {
+      std::lock_guard<std::mutex> lock(signal_mutex);
+      pending = true;
+    }
+    cv.notify_all();
+  }
+  template <typename Sink>
+  std::size_t drain(std::size_t max, Sink&& sink) {
+    {
+      std::lock_guard<std::mutex> lock(signal_mutex);
+      pending = false;
+    }
+    std::size_t n = 0;
+    SerializedSample s;
+    while (n < max && backend->take_one(&s)) {
+      timespec ts{};
+      clock_gettime(CLOCK_REALTIME, &ts);
+      s.reception_timestamp_ns = static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000ULL +
+                                 static_cast<std::uint64_t>(ts.tv_nsec);
+      received.fetch_add(1, std::memory_order_relaxed);
+      sink(std::move(s));
+      s = SerializedSample{};
+      ++n;
+    }
+    return n;
+  }
+  void deliver() {
+    for (;;) {
+      std::unique_lock<std::mutex> lock(take_mutex, std::try_to_lock);
+      if (!lock.owns_lock()) return;
+      if (!on_sample) return;
+      drain(SIZE_MAX, [this](SerializedSample&& m) { on_sample(std::move(m)); });
+      lock.unlock();
+      std::lock_guard<std::mutex> signal(signal_mutex);
+      if (!pending) return;
+    }
+  }
+};
+
+RawReader::RawReader(std::unique_ptr<detail::RawReaderBackend> backend)
+    : state_(std::make_unique<State>()) {
+  state_->backend = std::move(backend);
+  State* s = state_.get();
+  s->backend->set_data_callback([s] {
+    s->raise_pending();
+    if (s->listener_mode.load()) s->deliver();
+  });
+}
+RawReader::~RawReader() { state_->backend->set_data_callback(nullptr); }
+
+std::size_t RawReader::take(std::vector<SerializedSample>* out, std::size_t max) {
+  if (state_->listener_mode.load()) return 0;
+  std::lock_guard<std::mutex> lock(state_->take_mutex);
+  return state_->drain(max, [out](SerializedSample&& m) { out->push_back(std::move(m)); });
+}
+bool RawReader::wait(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(state_->signal_mutex);
+  return state_->cv.wait_for(lock, timeout, [this] { return state_->pending; });
+}
+void RawReader::on_sample(std::function<void(SerializedSample&&)> on_sample) {
+  {
+    std::lock_guard<std::mutex> lock(state_->take_mutex);
+    state_->on_sample = std::move(on_sample);
+    state_->listener_mode = static_cast<bool>(state_->on_sample);
+  }
+  if (state_->listener_mode.load()) {
+    state_->raise_pending();
+    state_->deliver();
+  }
+}
+EndpointStatus RawReader::status() const { return state_->backend->status(); }
+std::uint64_t RawReader::received() const { return state_->received.load(); }
+
+namespace {
+detail::TopicSpec raw_topic_spec(const RawEndpointOptions& o) {
+  const idl::TopicInfo& base = idl::topic_of(o.kind);
+  std::string name = o.topic.empty() ? std::string(base.name) : o.topic;
+  idl::QosProfile profile = o.qos.value_or(base.qos);
+  if (const auto t = idl::find_topic(name)) {
+    if (t->kind != o.kind) {
+      throw DdsError("topic '" + name + "' carries " + std::string(idl::to_string(t->kind)) +
+                     ", not " + std::string(idl::to_string(o.kind)));
+    }
+    if (!o.qos) profile = t->qos;
+  }
+  return {name, std::string(base.type_name), profile, o.history_depth};
+}
+}  // namespace
+
+std::unique_ptr<RawWriter> Participant::create_raw_writer(const RawEndpointOptions& options) {
+  return std::make_unique<RawWriter>(
+      backend_->create_raw_writer(raw_topic_spec(options), options.kind), options.kind);
+}
+std::unique_ptr<RawReader> Participant::create_raw_reader(const RawEndpointOptions& options) {
+  return std::make_unique<RawReader>(
+      backend_->create_raw_reader(raw_topic_spec(options), options.kind));
 }
 
 #define TOFPILOT_INSTANTIATE(Name, snake, FIELDS)                                    \

@@ -13,6 +13,7 @@
 #include "vendor_pairs.hpp"
 
 #include "tofpilot/dds/participant.hpp"
+#include "tofpilot/idl/cdr.hpp"
 
 namespace tofpilot::dds {
 namespace {
@@ -159,6 +160,86 @@ class InteropTest : public ::testing::TestWithParam<testing::VendorPair> {
     }
   }
 
+  // Raw endpoints (recorder and replayer): a typed writer's samples arrive at a raw reader of
+  // the other vendor as exactly the bytes our codec encodes; a raw writer's payloads arrive at a
+  // typed reader as the message; a malformed payload is refused, not sent.
+  template <typename Msg>
+  void raw_round_trip(std::uint32_t seed) {
+    const idl::MessageKind k = kind()(static_cast<const Msg*>(nullptr));
+    const std::string topic = std::string(idl::topic_of(k).name) + "_raw";
+    const std::uint32_t dom = domain() + 20;
+    std::mt19937 rng(seed);
+    std::map<std::uint16_t, Msg> sent;
+    for (int d = 0; d < 8; ++d) {
+      const Msg m =
+          make_sample(static_cast<const Msg*>(nullptr), static_cast<std::uint16_t>(d * 7), rng);
+      sent[m.drone_id] = m;
+    }
+    {
+      auto pw = Participant::create({GetParam().writer, dom, NetworkScope::kLocalhost, "w"});
+      auto pr = Participant::create({GetParam().reader, dom, NetworkScope::kLocalhost, "r"});
+      auto writer = pw->create_writer<Msg>({.topic = topic, .qos = {}});
+      auto reader =
+          pr->create_raw_reader({.topic = topic, .kind = k, .qos = {}, .history_depth = 64});
+      const auto deadline = std::chrono::steady_clock::now() + 10s;
+      while ((writer->status().matched == 0 || reader->status().matched == 0) &&
+             std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(10ms);
+      }
+      ASSERT_GE(writer->status().matched, 1u) << "typed writer and raw reader: no match";
+      const auto before =
+          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::system_clock::now().time_since_epoch())
+                                         .count());
+      for (const auto& [id, m] : sent) ASSERT_TRUE(writer->write(m));
+      std::map<std::uint16_t, SerializedSample> got;
+      std::vector<SerializedSample> batch;
+      while (got.size() < sent.size() && std::chrono::steady_clock::now() < deadline + 10s) {
+        reader->wait(100ms);
+        batch.clear();
+        reader->take(&batch);
+        for (SerializedSample& s : batch)
+          got[idl::cdr::peek_drone_id(s.payload).value_or(0xFFFF)] = std::move(s);
+      }
+      ASSERT_EQ(got.size(), sent.size());
+      for (const auto& [id, m] : sent) {
+        EXPECT_EQ(got[id].payload, idl::cdr::encoded(m))
+            << "drone " << id << ": wire bytes differ from the codec";
+        EXPECT_GE(got[id].source_timestamp_ns + 1'000'000'000ULL, before) << "source stamp";
+        EXPECT_GE(got[id].reception_timestamp_ns + 1'000'000ULL, got[id].source_timestamp_ns);
+      }
+    }
+    {
+      auto pw = Participant::create({GetParam().writer, dom, NetworkScope::kLocalhost, "w"});
+      auto pr = Participant::create({GetParam().reader, dom, NetworkScope::kLocalhost, "r"});
+      auto writer =
+          pw->create_raw_writer({.topic = topic, .kind = k, .qos = {}, .history_depth = 0});
+      auto reader = pr->create_reader<Msg>({.topic = topic, .drone = {}, .qos = {}});
+      const auto deadline = std::chrono::steady_clock::now() + 10s;
+      while ((writer->status().matched == 0 || reader->status().matched == 0) &&
+             std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(10ms);
+      }
+      ASSERT_GE(writer->status().matched, 1u) << "raw writer and typed reader: no match";
+      std::vector<std::uint8_t> bad = idl::cdr::encoded(sent.begin()->second);
+      bad.resize(bad.size() - 4);
+      EXPECT_FALSE(writer->write(bad));
+      EXPECT_EQ(writer->counters().invalid_total(), 1u);
+      for (const auto& [id, m] : sent) ASSERT_TRUE(writer->write(idl::cdr::encoded(m)));
+      EXPECT_EQ(writer->counters().passed, sent.size());
+      std::map<std::uint16_t, Msg> got;
+      std::vector<Msg> batch;
+      while (got.size() < sent.size() && std::chrono::steady_clock::now() < deadline + 10s) {
+        reader->wait(100ms);
+        batch.clear();
+        reader->take(&batch);
+        for (const Msg& m : batch) got[m.drone_id] = m;
+      }
+      ASSERT_EQ(got.size(), sent.size());
+      for (const auto& [id, m] : sent) EXPECT_TRUE(got[id] == m) << "drone " << id;
+    }
+  }
+
   struct KindOf {
 #define TOFPILOT_KIND(Name, snake, FIELDS) \
   idl::MessageKind operator()(const idl::Name*) const { return idl::MessageKind::k##Name; }
@@ -186,6 +267,34 @@ TEST_P(InteropTest, LinkStatusRoundTripsFieldExactAndLateJoinersFollowTheQos) {
 
 TEST_P(InteropTest, SimClockRoundTripsFieldExactAndLateJoinersFollowTheQos) {
   round_trip<idl::SimClock>(6);
+}
+
+TEST_P(InteropTest, RawEndpointsCarryTheCodecsBytesForEveryType) {
+  raw_round_trip<idl::DepthFrame>(11);
+  raw_round_trip<idl::DroneState>(12);
+  raw_round_trip<idl::Command>(13);
+  raw_round_trip<idl::AvoidanceDecision>(14);
+  raw_round_trip<idl::LinkStatus>(15);
+  raw_round_trip<idl::SimClock>(16);
+}
+
+TEST(RawEndpoints, OneFastDdsParticipantKeepsATypeRawOrTyped) {
+  auto p = Participant::create({Vendor::kFastDds, 40, NetworkScope::kLocalhost, "mix"});
+  auto typed = p->create_reader<idl::Command>();
+  try {
+    auto raw = p->create_raw_reader({.topic = "tofpilot/command_mix",
+                                     .kind = idl::MessageKind::kCommand,
+                                     .qos = {},
+                                     .history_depth = 0});
+    FAIL() << "raw and typed Command in one participant";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("separate participant"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(p->create_raw_reader({.topic = "tofpilot/depth",
+                                     .kind = idl::MessageKind::kCommand,
+                                     .qos = {},
+                                     .history_depth = 0}),
+               DdsError);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVendorPairs, InteropTest, testing::all_vendor_pairs(),

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -99,7 +100,29 @@ struct ReaderOptions {
   std::optional<idl::QosProfile> qos;  ///< empty: the table's QoS for the topic
 };
 
+/// One sample as it crossed the wire: the RTPS SerializedPayload (4-byte encapsulation header
+/// and CDR body, idl/include/tofpilot/idl/cdr.hpp), which is what recorders store.
+struct SerializedSample {
+  std::vector<std::uint8_t> payload;
+  std::uint64_t source_timestamp_ns = 0;     ///< the writer's stamp (its CLOCK_REALTIME); 0 = none
+  std::uint64_t reception_timestamp_ns = 0;  ///< CLOCK_REALTIME when this process took it
+};
+
+/// Raw (serialized) endpoints: record and replay without decoding. They match typed endpoints
+/// of either vendor on the same topic. A participant keeps a type either raw or typed: use a
+/// separate participant for raw endpoints.
+struct RawEndpointOptions {
+  std::string topic;  ///< empty: the table's topic for the kind
+  idl::MessageKind kind = idl::MessageKind::kDepthFrame;
+  std::optional<idl::QosProfile> qos;  ///< empty: the table's QoS for the topic
+  /// History depth per drone; 0 = the QoS profile's. Recorders ask for more, so that a burst
+  /// is queued rather than overwritten before they take it.
+  int history_depth = 0;
+};
+
 namespace detail {
+class RawWriterBackend;
+class RawReaderBackend;
 template <typename Msg>
 class WriterBackend;
 template <typename Msg>
@@ -151,6 +174,47 @@ class Reader {
   std::unique_ptr<State> state_;
 };
 
+/// Publishes serialized samples. Every payload is checked (cdr::check) against the topic's
+/// type first: a malformed one is counted (counters().invalid[kOutOfRange]) and not sent.
+class RawWriter {
+ public:
+  explicit RawWriter(std::unique_ptr<detail::RawWriterBackend> backend, idl::MessageKind kind);
+  ~RawWriter();
+  RawWriter(const RawWriter&) = delete;
+  RawWriter& operator=(const RawWriter&) = delete;
+  bool write(std::span<const std::uint8_t> payload);
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout);
+  [[nodiscard]] EndpointStatus status() const;
+  [[nodiscard]] SampleCounters counters() const;
+
+ private:
+  std::unique_ptr<detail::RawWriterBackend> backend_;
+  idl::MessageKind kind_;
+  SampleCounters counters_;
+};
+
+/// Receives serialized samples as they came, valid or not (a recorder keeps everything).
+class RawReader {
+ public:
+  explicit RawReader(std::unique_ptr<detail::RawReaderBackend> backend);
+  ~RawReader();
+  RawReader(const RawReader&) = delete;
+  RawReader& operator=(const RawReader&) = delete;
+  /// Moves up to `max` samples into `out`; returns how many.
+  std::size_t take(std::vector<SerializedSample>* out, std::size_t max = SIZE_MAX);
+  /// Blocks until samples may be available or the timeout passes; true = data arrived.
+  bool wait(std::chrono::milliseconds timeout);
+  /// Listener-style: `on_sample` runs on the middleware's thread for every sample (moved in).
+  /// Replaces take()/wait(); nullptr stops.
+  void on_sample(std::function<void(SerializedSample&&)> on_sample);
+  [[nodiscard]] EndpointStatus status() const;
+  [[nodiscard]] std::uint64_t received() const;  ///< samples handed out so far
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 /// An endpoint another participant announced (discovery), for `tofpilot topic list`.
 struct DiscoveredEndpoint {
   std::string topic;
@@ -183,6 +247,11 @@ class Participant {
   std::unique_ptr<Writer<Msg>> create_writer(const WriterOptions& options = {});
   template <typename Msg>
   std::unique_ptr<Reader<Msg>> create_reader(const ReaderOptions& options = {});
+
+  /// @throws DdsError on a topic that does not carry the kind, a type this participant
+  /// already uses typed, or a vendor failure.
+  std::unique_ptr<RawWriter> create_raw_writer(const RawEndpointOptions& options);
+  std::unique_ptr<RawReader> create_raw_reader(const RawEndpointOptions& options);
 
  private:
   Participant(ParticipantConfig config, std::unique_ptr<detail::ParticipantBackend> backend);
