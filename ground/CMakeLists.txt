@@ -5,14 +5,15 @@ pkg_check_modules(TOFPILOT_ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(TOFPILOT_LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(ZLIB REQUIRED)
 
-add_library(tofpilot_ground STATIC src/station.cpp src/mcap_writer.cpp src/mcap_reader.cpp)
+add_library(tofpilot_ground STATIC src/station.cpp src/mcap_writer.cpp src/mcap_reader.cpp
+            src/recording.cpp)
 add_library(tofpilot::ground ALIAS tofpilot_ground)
 target_include_directories(tofpilot_ground PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl
                       PRIVATE PkgConfig::TOFPILOT_ZSTD PkgConfig::TOFPILOT_LZ4 ZLIB::ZLIB)
 tofpilot_warnings(tofpilot_ground)
 
-add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp)
+add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp apps/recording_command.cpp)
 add_library(tofpilot::ground_cli ALIAS tofpilot_ground_cli)
 target_include_directories(tofpilot_ground_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 target_link_libraries(tofpilot_ground_cli PUBLIC tofpilot::ground CLI11::CLI11

@@ -144,3 +144,14 @@ foreach(vendor fastdds cyclone)
                           ${CMAKE_CURRENT_SOURCE_DIR}/bench_bridge_smoke_test.sh
                           $<TARGET_FILE:tofpilot> ${vendor})
 endforeach()
+
+# Our MCAP files read by @mcap/core and decoded by @foxglove/omgidl-serialization, and a file
+# of @mcap/core's writer read and replayed by us (tools/setup-test-tools installs them).
+add_executable(mcap_interop_test mcap_interop_test.cpp)
+target_link_libraries(mcap_interop_test PRIVATE tofpilot::ground tofpilot::testing_cli
+                      nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(mcap_interop_test PRIVATE
+  TOFPILOT_MCAP_TOOLS_DIR="${CMAKE_SOURCE_DIR}/.cache/mcap_tools"
+  TOFPILOT_IDL_DIR="${CMAKE_SOURCE_DIR}/idl/tofpilot/msg")
+tofpilot_warnings(mcap_interop_test)
+tofpilot_add_netns_test(tests_mcap_interop_test "ground;mcap;netns" $<TARGET_FILE:mcap_interop_test>)

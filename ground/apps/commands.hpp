@@ -8,4 +8,7 @@ namespace tofpilot::ground::cli {
 /// `tofpilot ground monitor|takeoff|land|estop`.
 void add_ground_command(CLI::App& app, int* exit_code);
 
+/// `tofpilot record`, `tofpilot replay`, `tofpilot inspect`.
+void add_recording_commands(CLI::App& app, int* exit_code);
+
 }  // namespace tofpilot::ground::cli

@@ -263,6 +263,7 @@ class Parser {
       ++f_.chunks_lost;
       return bad(r);
     }
+    ++f_.chunk_compressions[compression];
     if (size > kMaxChunkBytes) {
       ++f_.chunks_lost;
       return problem(offset, where + ": declares " + std::to_string(size) +

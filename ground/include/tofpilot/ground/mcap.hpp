@@ -174,6 +174,7 @@ class File {
   std::uint64_t size_bytes = 0;
   std::uint64_t chunks = 0;
   std::uint64_t chunks_lost = 0;  ///< unreadable chunks (bad CRC, compression, framing)
+  std::map<std::string, std::uint64_t> chunk_compressions;  ///< chunks per compression ("" = none)
 
   /// Messages the file says it holds but could not be read (when the summary tells).
   [[nodiscard]] std::uint64_t messages_lost() const noexcept;
