@@ -155,3 +155,13 @@ target_compile_definitions(mcap_interop_test PRIVATE
   TOFPILOT_IDL_DIR="${CMAKE_SOURCE_DIR}/idl/tofpilot/msg")
 tofpilot_warnings(mcap_interop_test)
 tofpilot_add_netns_test(tests_mcap_interop_test "ground;mcap;netns" $<TARGET_FILE:mcap_interop_test>)
+
+# tofpilot record / replay / inspect end to end, as separate processes on both vendors.
+add_executable(record_replay_test record_replay_test.cpp)
+target_link_libraries(record_replay_test PRIVATE tofpilot::ground tofpilot::testing_cli
+                      nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(record_replay_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:tofpilot>"
+  TOFPILOT_MCAP_TOOLS_DIR="${CMAKE_SOURCE_DIR}/.cache/mcap_tools")
+add_dependencies(record_replay_test tofpilot)
+tofpilot_warnings(record_replay_test)
+tofpilot_add_netns_test(tests_record_replay_test "ground;mcap;netns" $<TARGET_FILE:record_replay_test>)

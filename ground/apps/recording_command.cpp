@@ -96,8 +96,16 @@ int run_record(const RecordArgs& a) {
             << (a.duration_s > 0 ? "for " + fixed(a.duration_s, 1) + " s or " : "")
             << "Ctrl-C stops\n"
             << std::flush;
+  // Say when a topic gains or loses writers: samples count only from matched writers.
+  std::map<std::string, std::uint32_t> matched;
   while (!g_stop && (a.duration_s <= 0 ||
                      Clock::now() - start < std::chrono::duration<double>(a.duration_s))) {
+    for (const auto& [topic, n] : recorder->matched_writers()) {
+      if (matched[topic] == n) continue;
+      matched[topic] = n;
+      std::cerr << topic << ": " << n << (n == 1 ? " writer" : " writers") << " matched\n"
+                << std::flush;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   try {
@@ -156,6 +164,7 @@ struct ReplayArgs {
   double start_s = -1;
   double end_s = -1;
   double wait_s = 3.0;
+  double settle_s = 1.0;
   bool json = false;
 };
 
@@ -174,6 +183,7 @@ int run_replay(const ReplayArgs& a) {
   if (a.start_s >= 0) o.start_s = a.start_s;
   if (a.end_s >= 0) o.end_s = a.end_s;
   o.wait_for_subscribers = std::chrono::milliseconds(static_cast<std::int64_t>(a.wait_s * 1000));
+  o.settle = std::chrono::milliseconds(static_cast<std::int64_t>(a.settle_s * 1000));
   o.participant = a.dds.participant_config("tofpilot replay");
   catch_signals();
   o.stop = &g_stop;
@@ -439,6 +449,11 @@ void add_recording_commands(CLI::App& app, int* exit_code) {
                   "Wait up to S seconds for a first subscriber before publishing (volatile "
                   "topics drop what nobody is matched to receive)")
       ->check(CLI::Range(0.0, 600.0))
+      ->capture_default_str();
+  rep->add_option("--settle", pa->settle_s,
+                  "Then S more seconds: the subscriber's side of discovery may finish up to one "
+                  "participant announcement (1 s) later, and it drops samples until then")
+      ->check(CLI::Range(0.0, 60.0))
       ->capture_default_str();
   rep->add_flag("--json", pa->json, "The final report as one JSON object");
   rep->callback([pa, exit_code] {

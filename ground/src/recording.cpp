@@ -254,12 +254,12 @@ mcap::WriterStats Recorder::writer_stats() const {
   return impl_->stats;
 }
 
-std::uint32_t Recorder::matched_writers() const {
-  std::uint32_t n = 0;
+std::map<std::string, std::uint32_t> Recorder::matched_writers() const {
+  std::map<std::string, std::uint32_t> out;
   for (const auto& t : impl_->topics) {
-    if (t->reader) n += t->reader->status().matched;
+    out[std::string(t->info.name)] = t->reader ? t->reader->status().matched : 0;
   }
-  return n;
+  return out;
 }
 
 // ---- replay --------------------------------------------------------------------------------
@@ -338,11 +338,17 @@ ReplayReport replay(const ReplayOptions& o) {
 
   // Volatile topics drop what is written before a reader matched: wait for the first one.
   const auto wait_end = Clock::now() + o.wait_for_subscribers;
+  bool matched = false;
   for (;;) {
-    bool any = false;
-    for (const auto& [id, w] : writers) any |= w.writer->status().matched > 0;
-    if (any || Clock::now() >= wait_end || (o.stop != nullptr && o.stop->load())) break;
+    for (const auto& [id, w] : writers) matched |= w.writer->status().matched > 0;
+    if (matched || Clock::now() >= wait_end || (o.stop != nullptr && o.stop->load())) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (matched) {
+    const auto settle_end = Clock::now() + o.settle;
+    while (Clock::now() < settle_end && !(o.stop != nullptr && o.stop->load())) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
   }
   if (o.log) {
     o.log("replaying " + std::to_string(messages.size()) + " messages on " +

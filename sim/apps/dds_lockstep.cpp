@@ -26,10 +26,11 @@ DdsLockstepController::~DdsLockstepController() {
   participant_.reset();
 }
 
-bool DdsLockstepController::wait_for_peer(std::chrono::milliseconds timeout) {
+bool DdsLockstepController::wait_for_peer(std::chrono::milliseconds timeout,
+                                          std::uint32_t readers) {
   const auto end = Clock::now() + timeout;
   while (Clock::now() < end) {
-    if (frames_->status().matched >= 1 && states_->status().matched >= 1 &&
+    if (frames_->status().matched >= readers && states_->status().matched >= readers &&
         commands_->status().matched >= 1) {
       return true;
     }

@@ -33,9 +33,9 @@ class DdsLockstepController final : public Controller {
   /// @throws dds::DdsError when the participant or an endpoint cannot be created.
   explicit DdsLockstepController(const DdsLockstepOptions& options);
   ~DdsLockstepController() override;
-  /// Blocks until a command reader and a frame reader are matched (an avoidance participant is
-  /// there), at most `timeout`. False on timeout.
-  bool wait_for_peer(std::chrono::milliseconds timeout);
+  /// Blocks until a command writer and `readers` frame and state readers are matched (an
+  /// avoidance participant, plus e.g. a recorder), at most `timeout`. False on timeout.
+  bool wait_for_peer(std::chrono::milliseconds timeout, std::uint32_t readers = 1);
   void exchange(std::uint64_t now_ns, std::span<const DroneUplink> uplinks,
                 std::vector<idl::Command>* commands) override;
 

@@ -360,6 +360,7 @@ struct ServeArgs {
   dds::DdsCliOptions dds;
   bool no_takeoff = false;
   double wait_peer_s = 10.0;
+  std::uint32_t wait_readers = 1;
   bool json = false;
   std::string plot;
   bool realtime = false;
@@ -557,9 +558,13 @@ int run_serve(const ServeArgs& a) {
       std::cerr << "tofpilot sim serve: " << world.name << ", " << a.drones << " drone(s), "
                 << a.dds.describe() << ", lockstep; waiting for an avoidance "
                 << "participant (tofpilot avoid --lockstep)\n";
-      if (!link.wait_for_peer(std::chrono::milliseconds(static_cast<long>(a.wait_peer_s * 1000)))) {
+      if (!link.wait_for_peer(std::chrono::milliseconds(static_cast<long>(a.wait_peer_s * 1000)),
+                              a.wait_readers)) {
         std::cerr
-            << "error: no avoidance participant matched within " << a.wait_peer_s
+            << "error: no avoidance participant"
+            << (a.wait_readers > 1 ? " and " + std::to_string(a.wait_readers - 1) + " more readers"
+                                   : std::string())
+            << " matched within " << a.wait_peer_s
             << " s (start `tofpilot avoid --lockstep` on the same --dds/--domain/--network)\n";
         return kExitRuntime;
       }
@@ -774,6 +779,13 @@ void add_commands(CLI::App& app, int* exit_code) {
       ->add_option("--wait-peer", serve_args->wait_peer_s,
                    "Seconds to wait for the avoidance participant")
       ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  serve
+      ->add_option("--wait-readers", serve_args->wait_readers,
+                   "Lockstep: start once this many readers of tofpilot/depth and tofpilot/state "
+                   "are matched (2 = avoid and a `tofpilot record`, which then gets the first "
+                   "frame too: a lockstep flight takes well under a second)")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   CLI::Option* realtime =
       serve->add_flag("--realtime", serve_args->realtime, "Run paced at real time (= --rate 1)");

@@ -80,8 +80,9 @@ class Recorder {
   /// Per topic, so far.
   [[nodiscard]] std::map<std::string, TopicCounts> counts() const;
   [[nodiscard]] mcap::WriterStats writer_stats() const;
-  /// Readers' matched writers, summed over topics.
-  [[nodiscard]] std::uint32_t matched_writers() const;
+  /// Writers each topic's reader is matched with (its side of discovery: samples from a writer
+  /// count only once it is matched here).
+  [[nodiscard]] std::map<std::string, std::uint32_t> matched_writers() const;
 
  private:
   struct Impl;
@@ -96,6 +97,9 @@ struct ReplayOptions {
   std::optional<double> start_s;  ///< from the first message's log time
   std::optional<double> end_s;
   std::chrono::milliseconds wait_for_subscribers{3000};  ///< before the first message
+  /// After the first subscriber matched: discovery is two-sided, and the subscriber may see
+  /// the replayer up to one participant announcement (1 s) later; until then it drops samples.
+  std::chrono::milliseconds settle{1000};
   dds::ParticipantConfig participant;
   std::atomic<bool>* stop = nullptr;            ///< set (e.g. by a signal) to stop early
   std::function<void(const std::string&)> log;  ///< progress lines; may be empty
