@@ -13,10 +13,12 @@ target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl
                       PRIVATE PkgConfig::TOFPILOT_ZSTD PkgConfig::TOFPILOT_LZ4 ZLIB::ZLIB)
 tofpilot_warnings(tofpilot_ground)
 
-add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp apps/recording_command.cpp)
+add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp apps/recording_command.cpp
+            apps/dataset_import.cpp apps/avoid_replay.cpp)
 add_library(tofpilot::ground_cli ALIAS tofpilot_ground_cli)
 target_include_directories(tofpilot_ground_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(tofpilot_ground_cli PUBLIC tofpilot::ground CLI11::CLI11
+target_link_libraries(tofpilot_ground_cli PUBLIC tofpilot::ground CLI11::CLI11 tofpilot::onboard_cli
+                      tofpilot::onboard_service
                       PRIVATE nlohmann_json::nlohmann_json)
 tofpilot_warnings(tofpilot_ground_cli)
 

@@ -165,3 +165,13 @@ target_compile_definitions(record_replay_test PRIVATE TOFPILOT_EXE="$<TARGET_FIL
 add_dependencies(record_replay_test tofpilot)
 tofpilot_warnings(record_replay_test)
 tofpilot_add_netns_test(tests_record_replay_test "ground;mcap;netns" $<TARGET_FILE:record_replay_test>)
+
+# The flight dataset imported, replayed over DDS into `tofpilot avoid`: the golden decisions.
+add_executable(dataset_replay_test dataset_replay_test.cpp)
+target_link_libraries(dataset_replay_test PRIVATE tofpilot::ground tofpilot::testing_cli
+                      nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(dataset_replay_test PRIVATE TOFPILOT_EXE="$<TARGET_FILE:tofpilot>"
+  TOFPILOT_SHARED_DIR="${TOFPILOT_SHARED_DIR}")
+add_dependencies(dataset_replay_test tofpilot)
+tofpilot_warnings(dataset_replay_test)
+tofpilot_add_netns_test(tests_dataset_replay_test "ground;mcap;dataset;netns" $<TARGET_FILE:dataset_replay_test>)

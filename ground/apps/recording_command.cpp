@@ -16,7 +16,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "avoid_replay.hpp"
 #include "commands.hpp"
+#include "dataset_import.hpp"
 
 #include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/ground/recording.hpp"
@@ -166,6 +168,13 @@ struct ReplayArgs {
   double wait_s = 3.0;
   double settle_s = 1.0;
   bool json = false;
+  bool into_avoid = false;
+  std::string policy = "paper";
+  float vmax = 1.0F;
+  float cruise_height = 0.6F;
+  std::string steering = "on";
+  std::vector<int> drones;
+  std::size_t list = 20;
 };
 
 void print_problems(const std::string& file, const std::vector<mcap::Problem>& problems) {
@@ -174,7 +183,124 @@ void print_problems(const std::string& file, const std::vector<mcap::Problem>& p
   }
 }
 
+int run_into_avoid(const ReplayArgs& a) {
+  mcap::File f;
+  try {
+    f = mcap::File::read(a.input);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+  print_problems(a.input, f.problems);
+  IntoAvoidOptions o;
+  o.service.params.max_vx_mps = a.vmax;
+  o.service.params.default_height_m = a.cruise_height;
+  o.service.steering = a.steering == "on";
+  for (const int d : a.drones) o.drones.insert(static_cast<std::uint16_t>(d));
+  o.max_listed = a.list;
+  IntoAvoidReport r;
+  try {
+    r = replay_into_avoid(f, o);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << a.input << ": " << e.what() << "\n";
+    return kExitRuntime;
+  }
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["file"] = a.input;
+    j["policy"] = a.policy;
+    j["golden"] = r.golden;
+    j["frames"] = r.frames;
+    j["recorded_decisions"] = r.recorded_decisions;
+    j["our_decisions"] = r.our_decisions;
+    j["compared"] = r.compared;
+    j["matching"] = r.matching;
+    j["differing"] = r.differing;
+    j["field_counts"] = r.field_counts;
+    nlohmann::ordered_json listed = nlohmann::ordered_json::array();
+    for (const FrameDiff& d : r.listed) {
+      nlohmann::ordered_json e;
+      e["drone_id"] = d.drone_id;
+      e["frame_seq"] = d.frame_seq;
+      e["stamp_ns"] = d.stamp_ns;
+      e["what"] = d.what;
+      for (const FieldDiff& fd : d.fields) e["fields"][fd.field] = {fd.recorded, fd.ours};
+      listed.push_back(e);
+    }
+    j["listed"] = listed;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "into avoid (policy " << a.policy << ", vmax " << fixed(a.vmax, 2)
+              << " m/s, cruise " << fixed(a.cruise_height, 2) << " m, steering " << a.steering
+              << "): " << r.frames << " frames, " << r.our_decisions << " decisions of ours, "
+              << r.recorded_decisions << " recorded"
+              << (r.golden ? " (golden: compared on the golden files' columns)" : "") << "\n";
+    if (r.recorded_decisions == 0) {
+      std::cout << "no recorded decisions (tofpilot/decision) to compare with\n";
+    } else {
+      std::cout << r.compared << " compared: " << r.matching << " match, " << r.differing
+                << " differ\n";
+      for (const auto& [field, n] : r.field_counts)
+        std::cout << "  " << field << ": " << n << " frames\n";
+      for (const FrameDiff& d : r.listed) {
+        std::cout << "  drone " << d.drone_id << " frame " << d.frame_seq << " (t "
+                  << fixed(static_cast<double>(d.stamp_ns) * 1e-9, 3) << " s): " << d.what;
+        for (const FieldDiff& fd : d.fields) {
+          std::cout << "; " << fd.field << " recorded " << fd.recorded << " ours " << fd.ours;
+        }
+        std::cout << "\n";
+      }
+      if (r.differing > r.listed.size()) {
+        std::cout << "  (" << r.differing - r.listed.size() << " more; --list N shows more)\n";
+      }
+    }
+  }
+  return r.differing == 0 && f.problems.empty() ? 0 : kExitRuntime;
+}
+
+// ---- import-dataset --------------------------------------------------------------------------
+
+struct ImportArgs {
+  std::string record;
+  std::string output;
+  int drone_id = 1;
+  std::string flight_mode = "always";
+  float battery_v = 3.7F;
+  std::string golden;
+  std::string compression = "zstd";
+};
+
+int run_import(const ImportArgs& a) {
+  DatasetImportOptions o;
+  o.record = a.record;
+  o.output = a.output;
+  o.drone_id = static_cast<std::uint16_t>(a.drone_id);
+  o.always_flying = a.flight_mode == "always";
+  o.battery_v = a.battery_v;
+  o.golden = a.golden;
+  o.compression = mcap::parse_compression(a.compression).value_or(mcap::Compression::kZstd);
+  DatasetImportReport r;
+  try {
+    r = import_dataset(o);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+  std::uint64_t total = 0;
+  for (const auto& [topic, n] : r.messages) {
+    std::cout << topic << ": " << n << "\n";
+    total += n;
+  }
+  std::cout << "imported " << total << " messages (" << fixed(r.duration_s, 1) << " s) into "
+            << a.output
+            << (r.golden.empty() ? "; no golden decisions found"
+                                 : "; golden decisions from " + r.golden.string())
+            << "\n";
+  return 0;
+}
+
 int run_replay(const ReplayArgs& a) {
+  if (a.into_avoid) return run_into_avoid(a);
   ReplayOptions o;
   o.path = a.input;
   o.rate = a.rate;
@@ -456,6 +582,28 @@ void add_recording_commands(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(0.0, 60.0))
       ->capture_default_str();
   rep->add_flag("--json", pa->json, "The final report as one JSON object");
+  rep->add_flag("--into-avoid", pa->into_avoid,
+                "No DDS: run the recorded depth frames (with the recorded states and the "
+                "ground's commands) through an avoidance core here and compare its decisions "
+                "with the recorded tofpilot/decision frame by frame; exit 1 if any differ");
+  rep->add_option("--policy", pa->policy, "--into-avoid: the policy")
+      ->check(CLI::IsMember({"paper"}))
+      ->capture_default_str();
+  rep->add_option("--vmax", pa->vmax, "--into-avoid: maximum forward speed, m/s")
+      ->check(CLI::Range(0.05F, 5.0F))
+      ->capture_default_str();
+  rep->add_option("--cruise-height", pa->cruise_height, "--into-avoid: cruise height, m")
+      ->check(CLI::Range(0.2F, 1.2F))
+      ->capture_default_str();
+  rep->add_option("--steering", pa->steering, "--into-avoid: on, or off (yaw rate 0)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  rep->add_option("--drones", pa->drones, "--into-avoid: only these drone ids")
+      ->delimiter(',')
+      ->check(CLI::Range(0, 65535));
+  rep->add_option("--list", pa->list, "--into-avoid: differing frames listed in full")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   rep->callback([pa, exit_code] {
     if (pa->start_s >= 0 && pa->end_s >= 0 && pa->end_s < pa->start_s) {
       std::cerr << "error: --end " << pa->end_s << " is before --start " << pa->start_s << "\n";
@@ -464,6 +612,39 @@ void add_recording_commands(CLI::App& app, int* exit_code) {
     }
     *exit_code = run_replay(*pa);
   });
+
+  auto da = std::make_shared<ImportArgs>();
+  CLI::App* imp = app.add_subcommand(
+      "import-dataset",
+      "Convert one record of the Matrix ToF flight dataset (a folder with state_ToF.csv, "
+      "state_Crazyflie_group00/01.csv, state_Vicon.csv) into an MCAP recording of tofpilot "
+      "topics: tofpilot/depth, tofpilot/state, tofpilot/truth (Vicon), and tofpilot/decision "
+      "from the golden files when they are found beside the dataset. Replayed into "
+      "`tofpilot avoid`, or with `tofpilot replay --into-avoid`, it reproduces the golden "
+      "decisions frame for frame.");
+  imp->add_option("record", da->record,
+                  "The record's folder, e.g. ../shared/datasets/matrix_tof/Object/O4")
+      ->required();
+  imp->add_option("-o,--output", da->output, "The MCAP file to write")->required();
+  imp->add_option("--drone-id", da->drone_id, "drone_id of every message")
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
+  imp->add_option("--flight-mode", da->flight_mode,
+                  "always: every state says flying (as the golden files assume, so avoid decides "
+                  "on every frame); height: landed below 0.2 m")
+      ->check(CLI::IsMember({"always", "height"}))
+      ->capture_default_str();
+  imp->add_option("--battery-v", da->battery_v,
+                  "Battery voltage written in every state (the dataset has no battery log)")
+      ->check(CLI::Range(3.0F, 4.4F))
+      ->capture_default_str();
+  imp->add_option("--golden", da->golden,
+                  "The golden decisions CSV (default: ../matrix_tof_golden/<Group>/<Record>.csv "
+                  "beside the dataset, if there; '-' = none)");
+  imp->add_option("--compression", da->compression, "Chunk compression")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
+  imp->callback([da, exit_code] { *exit_code = run_import(*da); });
 
   auto ia = std::make_shared<InspectArgs>();
   CLI::App* ins = app.add_subcommand(
