@@ -86,6 +86,15 @@ TEST_P(DatasetReplay, OverDdsIntoAvoidReproducesTheGoldenDecisionsFrameForFrame)
   const mcap::File in = mcap::File::read(imported);
   const auto golden = decisions(in);
   ASSERT_GT(golden.size(), 200U) << "golden decisions in the import";
+  // Plotted without a world: the trajectory as an x-y plot (Vicon truth where recorded).
+  const auto svg_path = dir_.path() / "plot.svg";
+  const auto plotted = testing::run_command(
+      kTofpilot, "plot " + imported.string() + " -o " + svg_path.string(), dir_.path());
+  ASSERT_EQ(plotted.exit_code, 0) << plotted.err;
+  const std::string svg = testing::slurp(svg_path);
+  EXPECT_NE(svg.find("class=\"fp-track\""), std::string::npos);
+  EXPECT_NE(svg.find("class=\"fp-zone\""), std::string::npos);
+  EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
 
   auto avoid = std::make_unique<ChildProcess>(kTofpilot, std::vector<std::string>{"avoid"},
                                               dir_.path() / "avoid.log");

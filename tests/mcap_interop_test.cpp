@@ -100,7 +100,8 @@ void expect_value(const json& j, T ours, const std::string& where) {
     EXPECT_EQ(j.get<bool>(), ours) << where;
   } else if constexpr (std::is_floating_point_v<T>) {
     // verify.mjs writes -0 as "-0" (JSON has no negative zero).
-    const T theirs = j.is_string() && j.get<std::string>() == "-0" ? T(-0.0) : static_cast<T>(j.get<double>());
+    const T theirs =
+        j.is_string() && j.get<std::string>() == "-0" ? T(-0.0) : static_cast<T>(j.get<double>());
     EXPECT_EQ(std::memcmp(&theirs, &ours, sizeof(T)), 0)
         << where << ": " << theirs << " vs " << ours;
   } else if constexpr (sizeof(T) == 8) {

@@ -130,6 +130,40 @@ TEST_F(RecordReplay, ALockstepFlightIsRecordedCompleteAndReplayedByteExact) {
   EXPECT_TRUE(ij["closed"].get<bool>());
   EXPECT_EQ(ij["messages"].get<std::size_t>(), a.messages.size());
 
+  // The recorded frames through a core here give the recorded decisions; another cruise speed
+  // is a regression, named frame by frame.
+  const auto same = run("replay " + path("flight.mcap").string() + " --into-avoid");
+  EXPECT_EQ(same.exit_code, 0) << same.out << same.err;
+  EXPECT_NE(same.out.find(" 0 differ"), std::string::npos) << same.out;
+  const auto slower =
+      run("replay " + path("flight.mcap").string() + " --into-avoid --vmax 0.5 --json");
+  EXPECT_EQ(slower.exit_code, 1) << slower.out;
+  const auto sj = nlohmann::json::parse(slower.out);
+  EXPECT_GT(sj["differing"].get<int>(), 10);
+  EXPECT_GT(sj["field_counts"]["sp_vx_mps"].get<int>(), 10) << slower.out;
+
+  // The plot: the world's floor plan from the metadata, four time panels, a 12-frame strip.
+  const auto plotted =
+      run("plot " + path("flight.mcap").string() + " -o " + path("flight.svg").string());
+  ASSERT_EQ(plotted.exit_code, 0) << plotted.err;
+  EXPECT_NE(plotted.out.find("on world wall"), std::string::npos) << plotted.out;
+  const std::string svg = log("flight.svg");
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = svg.find(what); at != std::string::npos; at = svg.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0U);
+  EXPECT_EQ(count("<svg"), 2U) << "the page and the nested floor plan";
+  EXPECT_EQ(count("</svg>"), 2U);
+  EXPECT_EQ(count("class=\"fp-panel\""), 4U);
+  EXPECT_EQ(count("class=\"fp-zone\""), 12U * 64U);
+  const auto no_drone =
+      run("plot " + path("flight.mcap").string() + " -o " + path("x.svg").string() + " --drone 9");
+  EXPECT_EQ(no_drone.exit_code, 2);
+  EXPECT_NE(no_drone.err.find("--drone 9: not in the recording (drones: 1)"), std::string::npos)
+      << no_drone.err;
+
   // Replay on Cyclone into a Fast DDS recorder: the same payloads, topic by topic.
   auto rec2 =
       start({"record", "-o", path("again.mcap").string(), "--dds", "fastdds"}, "record2.log");

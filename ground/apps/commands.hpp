@@ -11,4 +11,7 @@ void add_ground_command(CLI::App& app, int* exit_code);
 /// `tofpilot record`, `tofpilot replay`, `tofpilot inspect`.
 void add_recording_commands(CLI::App& app, int* exit_code);
 
+/// `tofpilot plot`.
+void add_plot_command(CLI::App& app, int* exit_code);
+
 }  // namespace tofpilot::ground::cli

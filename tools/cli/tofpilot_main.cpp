@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   tofpilot::sim::cli::add_commands(app, &exit_code);
   tofpilot::ground::cli::add_ground_command(app, &exit_code);
   tofpilot::ground::cli::add_recording_commands(app, &exit_code);
+  tofpilot::ground::cli::add_plot_command(app, &exit_code);
   tofpilot::bridge::cli::add_bridge_command(app, &exit_code);
   tofpilot::sim::cli::add_demo_command(app, &exit_code);
   tofpilot::sim::cli::add_loop_bench(app, &exit_code);
