@@ -14,11 +14,12 @@ target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl
 tofpilot_warnings(tofpilot_ground)
 
 add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp apps/recording_command.cpp
-            apps/dataset_import.cpp apps/avoid_replay.cpp apps/plot_command.cpp)
+            apps/dataset_import.cpp apps/avoid_replay.cpp apps/plot_command.cpp
+            apps/bench_record.cpp)
 add_library(tofpilot::ground_cli ALIAS tofpilot_ground_cli)
 target_include_directories(tofpilot_ground_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
 target_link_libraries(tofpilot_ground_cli PUBLIC tofpilot::ground CLI11::CLI11 tofpilot::onboard_cli
-                      tofpilot::onboard_service tofpilot::sim
+                      tofpilot::onboard_service tofpilot::sim tofpilot::sim_cli
                       PRIVATE nlohmann_json::nlohmann_json)
 tofpilot_warnings(tofpilot_ground_cli)
 

@@ -175,3 +175,9 @@ target_compile_definitions(dataset_replay_test PRIVATE TOFPILOT_EXE="$<TARGET_FI
 add_dependencies(dataset_replay_test tofpilot)
 tofpilot_warnings(dataset_replay_test)
 tofpilot_add_netns_test(tests_dataset_replay_test "ground;mcap;dataset;netns" $<TARGET_FILE:dataset_replay_test>)
+
+# The recorder under a 100-drone swarm for 60 s: zero samples lost (label `load`: run alone in
+# the ci preset, not under the sanitizers).
+tofpilot_add_netns_test(tests_record_load_test "ground;mcap;load;netns"
+                        ${CMAKE_CURRENT_SOURCE_DIR}/record_load_test.sh $<TARGET_FILE:tofpilot>)
+set_tests_properties(tests_record_load_test PROPERTIES RUN_SERIAL TRUE TIMEOUT 240)

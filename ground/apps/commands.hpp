@@ -14,4 +14,7 @@ void add_recording_commands(CLI::App& app, int* exit_code);
 /// `tofpilot plot`.
 void add_plot_command(CLI::App& app, int* exit_code);
 
+/// `tofpilot bench record` (after `bench` exists).
+void add_record_bench(CLI::App& app, int* exit_code);
+
 }  // namespace tofpilot::ground::cli

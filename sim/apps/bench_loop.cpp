@@ -57,23 +57,6 @@ void stop(pid_t pid) {
   waitpid(pid, nullptr, 0);
 }
 
-/// utime + stime of a live process, in s.
-double cpu_of(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::size_t close = text.rfind(')');
-  if (close == std::string::npos) return 0.0;
-  std::istringstream fields(text.substr(close + 2));
-  std::string f;
-  double utime = 0.0;
-  double stime = 0.0;
-  for (int i = 3; i <= 15 && fields >> f; ++i) {  // field 3 is the state
-    if (i == 14) utime = std::stod(f);
-    if (i == 15) stime = std::stod(f);
-  }
-  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
-}
-
 struct Percentiles {
   double p50 = 0.0;
   double p99 = 0.0;
@@ -233,13 +216,13 @@ int run_loop_bench(const LoopOptions& o) {
     const pid_t sim = spawn_quiet({"sim", "serve", "--world", "hall", "--drones", std::to_string(n),
                                    "--realtime", "--duration", "600", "--domain", domain});
     std::this_thread::sleep_for(3s);
-    const double a0 = cpu_of(avoid);
-    const double s0 = cpu_of(sim);
+    const double a0 = cpu_seconds_of(avoid);
+    const double s0 = cpu_seconds_of(sim);
     const auto t0 = Clock::now();
     std::this_thread::sleep_for(std::chrono::duration<double>(o.seconds));
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    const double a1 = cpu_of(avoid);
-    const double s1 = cpu_of(sim);
+    const double a1 = cpu_seconds_of(avoid);
+    const double s1 = cpu_seconds_of(sim);
     stop(sim);
     stop(avoid);
     last_avoid = 100.0 * (a1 - a0) / wall / n;

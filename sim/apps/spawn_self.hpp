@@ -15,4 +15,7 @@ namespace tofpilot::sim::cli {
 pid_t spawn_self(const std::vector<std::string>& args, const std::string& stdout_path,
                  const std::string& stderr_path);
 
+/// User + system CPU time of a live process so far, in s (from /proc/<pid>/stat; 0 if gone).
+double cpu_seconds_of(pid_t pid);
+
 }  // namespace tofpilot::sim::cli

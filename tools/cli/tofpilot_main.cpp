@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   tofpilot::sim::cli::add_demo_command(app, &exit_code);
   tofpilot::sim::cli::add_loop_bench(app, &exit_code);
   tofpilot::bridge::cli::add_bridge_bench(app, &exit_code);
+  tofpilot::ground::cli::add_record_bench(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
