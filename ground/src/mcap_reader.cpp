@@ -42,7 +42,7 @@ std::string_view op_name(std::uint8_t op) noexcept {
 
 namespace {
 
-constexpr std::uint64_t kMaxChunkBytes = 256ULL << 20;  // ours are 1 MiB; a bound for bad input
+constexpr std::uint64_t kMaxChunkBytes = 128ULL << 20;  // ours are 1 MiB; a bound for bad input
 
 std::string hex32(std::uint32_t v) {
   char b[16];
@@ -280,6 +280,16 @@ class Parser {
         out.assign(records.begin(), records.end());
       }
     } else if (compression == "zstd") {
+      // The frame says its own size: a chunk that disagrees is refused before allocating.
+      const unsigned long long framed = ZSTD_getFrameContentSize(records.data(), records.size());
+      if (framed != ZSTD_CONTENTSIZE_UNKNOWN && framed != size) {
+        ++f_.chunks_lost;
+        return problem(
+            offset, where + ": the zstd frame holds " +
+                        (framed == ZSTD_CONTENTSIZE_ERROR ? std::string("no valid header")
+                                                          : std::to_string(framed) + " bytes") +
+                        ", the chunk declares " + std::to_string(size) + ": its messages are lost");
+      }
       out.resize(static_cast<std::size_t>(size));
       const std::size_t n = ZSTD_decompress(out.data(), out.size(), records.data(), records.size());
       if (ZSTD_isError(n) != 0U) {
