@@ -51,8 +51,8 @@ struct Sample {
 
 struct DroneData {
   std::vector<Sample> speed;
-  std::vector<Sample> height;  // z
-  std::vector<Sample> climb;   // vz
+  std::vector<Sample> height;     // z
+  std::vector<Sample> climb;      // vz
   std::vector<Sample> nearest_m;  // nearest valid zone per frame (NaN: none valid)
   std::vector<Sample> cmd_vx;
   std::vector<Sample> cmd_yaw;
