@@ -75,17 +75,17 @@ TEST_F(RecordReplay, ALockstepFlightIsRecordedCompleteAndReplayedByteExact) {
             "record.log");
   wait_recording(rec.get(), "record.log");
   // A lockstep flight is over in well under a second: both sides of discovery must be done
-  // before it starts. The sim waits for two readers (avoid and the recorder), and avoid starts
-  // only once the recorder says it is matched with the sim's writers.
+  // before it starts. avoid first, until the recorder has matched its writers; then the sim,
+  // which waits for two readers (avoid and the recorder) and 1 s for the recorder's side.
+  auto avoid = start({"avoid", "--lockstep"}, "avoid.log");
+  ASSERT_TRUE(eventually([&] {
+    const std::string l = log("record.log");
+    return l.find("tofpilot/command: 1 writer matched") != std::string::npos &&
+           l.find("tofpilot/decision: 1 writer matched") != std::string::npos;
+  })) << log("record.log");
   auto sim = start({"sim", "serve", "--world", "wall", "--seed", "7", "--duration", "15", "--json",
                     "--wait-readers", "2"},
                    "sim.log");
-  ASSERT_TRUE(eventually([&] {
-    const std::string l = log("record.log");
-    return l.find("tofpilot/depth: 1 writer matched") != std::string::npos &&
-           l.find("tofpilot/state: 1 writer matched") != std::string::npos;
-  })) << log("record.log");
-  auto avoid = start({"avoid", "--lockstep"}, "avoid.log");
   ASSERT_TRUE(sim->wait_for_exit(120s)) << log("sim.log");
   EXPECT_EQ(sim->exit_code(), 0) << log("sim.log");
   stop(avoid.get());

@@ -568,6 +568,11 @@ int run_serve(const ServeArgs& a) {
             << " s (start `tofpilot avoid --lockstep` on the same --dds/--domain/--network)\n";
         return kExitRuntime;
       }
+      if (a.wait_readers > 1) {
+        // Matched on our side; the extra readers (a recorder) may match our writers up to one
+        // participant announcement (1 s) later, and drop what we send until then.
+        std::this_thread::sleep_for(std::chrono::seconds(1));
+      }
       Simulation sim(world, config, &link);
       SimTopicSchedule schedule(&topics, idl::ClockPacing::kLockstep, 0.0);
       {
@@ -783,8 +788,9 @@ void add_commands(CLI::App& app, int* exit_code) {
   serve
       ->add_option("--wait-readers", serve_args->wait_readers,
                    "Lockstep: start once this many readers of tofpilot/depth and tofpilot/state "
-                   "are matched (2 = avoid and a `tofpilot record`, which then gets the first "
-                   "frame too: a lockstep flight takes well under a second)")
+                   "are matched, then 1 s more for their side of discovery (2 = avoid and a "
+                   "`tofpilot record`, which then gets the first frame too: a lockstep flight "
+                   "takes well under a second)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   CLI::Option* realtime =
