@@ -6,7 +6,9 @@
 // Runs in tools/netns-run.
 #include <signal.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
@@ -132,9 +134,26 @@ TEST_P(DatasetReplay, OverDdsIntoAvoidReproducesTheGoldenDecisionsFrameForFrame)
   }
 }
 
-// A braking record, a yaw record, the chair (dead ends) and the person walking past.
-INSTANTIATE_TEST_SUITE_P(Records, DatasetReplay,
-                         ::testing::Values("Approach/A0", "Rotate/R0", "Object/O4", "Object/O16"),
+// A braking record, a yaw record, the chair (dead ends) and the person walking past; every
+// record with TOFPILOT_DATASET_ALL=1 (about 3 minutes).
+std::vector<std::string> records() {
+  if (std::getenv("TOFPILOT_DATASET_ALL") == nullptr) {
+    return {"Approach/A0", "Rotate/R0", "Object/O4", "Object/O16"};
+  }
+  std::vector<std::string> all;
+  for (const auto& group : std::filesystem::directory_iterator(kDataset)) {
+    if (!group.is_directory()) continue;
+    for (const auto& rec : std::filesystem::directory_iterator(group.path())) {
+      if (rec.is_directory()) {
+        all.push_back(group.path().filename().string() + "/" + rec.path().filename().string());
+      }
+    }
+  }
+  std::sort(all.begin(), all.end());
+  return all;
+}
+
+INSTANTIATE_TEST_SUITE_P(Records, DatasetReplay, ::testing::ValuesIn(records()),
                          [](const auto& param_info) {
                            return std::filesystem::path(param_info.param).filename().string();
                          });

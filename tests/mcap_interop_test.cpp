@@ -179,7 +179,9 @@ std::map<std::uint32_t, Written> write_every_type(const std::filesystem::path& p
     w->close();
   } else {
     w->flush_chunk();
-    (void)w.release();  // a crash: never closed
+    // What a kill -9 leaves on disk: this copy, taken while the writer is open.
+    std::filesystem::copy_file(path, path.string() + ".crash",
+                               std::filesystem::copy_options::overwrite_existing);
   }
   return written;
 }
@@ -234,8 +236,9 @@ INSTANTIATE_TEST_SUITE_P(AllCompressions, McapCoreReadsOurFiles,
 
 TEST(McapCore, ACrashedRecordingIsReadUpToItsLastCompleteChunk) {
   const testing::ScratchDir dir("mcap_crash");
-  const auto file = dir.path() / "crash.mcap";
-  const auto written = write_every_type(file, ground::mcap::Compression::kZstd, /*close=*/false);
+  const auto written = write_every_type(dir.path() / "open.mcap", ground::mcap::Compression::kZstd,
+                                        /*close=*/false);
+  const auto file = dir.path() / "open.mcap.crash";
   // What kill -9 leaves: everything flushed, plus half of a chunk that was being written.
   std::vector<std::uint8_t> bytes;
   {

@@ -50,10 +50,10 @@ void write_file(const std::filesystem::path& path, Compression c, std::uint32_t 
     w->close();
   } else {
     w->flush_chunk();
-    // Leave it open: the copy taken now is what a kill -9 leaves on disk.
+    // The copy taken while it is open is what a kill -9 leaves on disk; then it closes as
+    // usual (the destructor).
     std::filesystem::copy_file(path, path.string() + ".crash",
                                std::filesystem::copy_options::overwrite_existing);
-    w.release();  // never closed, as after a crash (the leak is the point)
   }
 }
 
