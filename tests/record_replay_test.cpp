@@ -219,10 +219,27 @@ TEST_F(RecordReplay, ReplayKeepsTheTimingScaledByRateAndHonoursItsWindows) {
     std::lock_guard<std::mutex> lock(arrivals.mutex);
     arrivals.got.emplace_back(std::chrono::steady_clock::now(), c.seq);
   });
+  // Two recorders listen: one keeps drone 4 (the file's), one only drone 9.
+  auto keep = start({"record", "-o", path("drone4.mcap").string(), "--topics", "tofpilot/command",
+                     "--drones", "4,5", "--json"},
+                    "drone4.log");
+  auto other = start({"record", "-o", path("drone9.mcap").string(), "--topics", "tofpilot/command",
+                      "--drones", "9", "--json"},
+                     "drone9.log");
+  wait_recording(keep.get(), "drone4.log");
+  wait_recording(other.get(), "drone9.log");
   const auto r = run("replay " + file.string() + " --rate 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("tofpilot/command: 31 published"), std::string::npos) << r.out;
   ASSERT_TRUE(eventually([&] { return arrivals.size() == 31; }, 5s));
+  stop(keep.get());
+  stop(other.get());
+  EXPECT_EQ(mcap::File::read(path("drone4.mcap")).messages.size(), 31U) << log("drone4.log");
+  EXPECT_TRUE(mcap::File::read(path("drone9.mcap")).messages.empty()) << log("drone9.log");
+  const std::string j9 = log("drone9.log");
+  const auto summary = nlohmann::json::parse(j9.substr(j9.rfind("{\"file\"")));
+  EXPECT_EQ(summary["topics"]["tofpilot/command"]["filtered"], 31) << j9;
+  EXPECT_EQ(summary["lost"], 0) << j9;
   {
     std::lock_guard<std::mutex> lock(arrivals.mutex);
     const double span =
