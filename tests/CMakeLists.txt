@@ -150,6 +150,7 @@ endforeach()
 add_executable(mcap_interop_test mcap_interop_test.cpp)
 target_link_libraries(mcap_interop_test PRIVATE tofpilot::ground tofpilot::testing_cli
                       nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_include_directories(mcap_interop_test PRIVATE ${CMAKE_SOURCE_DIR}/idl/dds/test)
 target_compile_definitions(mcap_interop_test PRIVATE
   TOFPILOT_MCAP_TOOLS_DIR="${CMAKE_SOURCE_DIR}/.cache/mcap_tools"
   TOFPILOT_IDL_DIR="${CMAKE_SOURCE_DIR}/idl/tofpilot/msg")

@@ -23,6 +23,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "extreme_values.hpp"  // idl/dds/test
 #include "testing/cli_runner.hpp"
 
 #include "tofpilot/dds/participant.hpp"
@@ -56,28 +57,7 @@ std::vector<json> node(const std::string& args, const std::filesystem::path& scr
 
 // ---- samples at the limits of their types ---------------------------------------------------
 
-template <typename T>
-T extreme(std::mt19937& rng) {
-  if constexpr (std::is_same_v<T, bool>) {
-    return rng() % 2 == 0;
-  } else if constexpr (std::is_floating_point_v<T>) {
-    static const T values[] = {0.0F,
-                               -0.0F,
-                               std::numeric_limits<T>::max(),
-                               std::numeric_limits<T>::lowest(),
-                               std::numeric_limits<T>::min(),
-                               std::numeric_limits<T>::denorm_min(),
-                               1.0F / 3.0F,
-                               -1e-7F};
-    return values[rng() % 8];
-  } else {
-    switch (rng() % 4) {
-      case 0: return std::numeric_limits<T>::min();
-      case 1: return std::numeric_limits<T>::max();
-      default: return static_cast<T>(rng());
-    }
-  }
-}
+using dds::testing::extreme;
 
 #define FILL_FIELD(type, name) m.name = extreme<type>(rng);
 #define FILL_ENUM(type, name) m.name = static_cast<idl::type>(rng() % idl::enum_count<idl::type>());

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "extreme_values.hpp"
 #include "vendor_pairs.hpp"
 
 #include "tofpilot/dds/participant.hpp"
@@ -23,28 +24,7 @@ constexpr int kDrones = 32;
 
 // ---- deterministic samples with extreme values ------------------------------------------------
 
-template <typename T>
-T extreme(std::mt19937& rng) {
-  if constexpr (std::is_same_v<T, bool>) {
-    return rng() % 2 == 0;
-  } else if constexpr (std::is_floating_point_v<T>) {
-    static const T values[] = {0.0f,
-                               -0.0f,
-                               std::numeric_limits<T>::max(),
-                               std::numeric_limits<T>::lowest(),
-                               std::numeric_limits<T>::min(),
-                               std::numeric_limits<T>::denorm_min(),
-                               1.0f / 3.0f,
-                               -1e-7f};
-    return values[rng() % 8];
-  } else {
-    switch (rng() % 4) {
-      case 0: return std::numeric_limits<T>::min();
-      case 1: return std::numeric_limits<T>::max();
-      default: return static_cast<T>(rng());
-    }
-  }
-}
+using testing::extreme;
 
 #define TOFPILOT_FILL_FIELD(type, name) m.name = extreme<type>(rng);
 #define TOFPILOT_FILL_ENUM(type, name) \
