@@ -54,6 +54,26 @@ void put_map(Put& p, const Metadata& m) {
   p.u32(static_cast<std::uint32_t>(body.size())).raw(body.data(), body.size());
 }
 
+// A Schema or Channel record's content: in the data section when added, again in the summary.
+std::vector<std::uint8_t> encode(const Schema& s) {
+  std::vector<std::uint8_t> c;
+  Put(&c)
+      .u16(s.id)
+      .str(s.name)
+      .str(s.encoding)
+      .u32(static_cast<std::uint32_t>(s.data.size()))
+      .raw(s.data.data(), s.data.size());
+  return c;
+}
+
+std::vector<std::uint8_t> encode(const Channel& ch) {
+  std::vector<std::uint8_t> c;
+  Put p(&c);
+  p.u16(ch.id).u16(ch.schema_id).str(ch.topic).str(ch.message_encoding);
+  put_map(p, ch.metadata);
+  return c;
+}
+
 std::vector<std::uint8_t> compress(Compression c, int zstd_level,
                                    const std::vector<std::uint8_t>& in) {
   std::vector<std::uint8_t> out;
@@ -126,12 +146,17 @@ void Writer::write_bytes(std::span<const std::uint8_t> bytes) {
 }
 
 void Writer::put_record(std::uint8_t opcode, const std::vector<std::uint8_t>& content) {
+  put_record(opcode, content, &data_crc_);
+}
+
+void Writer::put_record(std::uint8_t opcode, const std::vector<std::uint8_t>& content,
+                        std::uint32_t* crc) {
   std::uint8_t prefix[detail::kRecordPrefix];
   prefix[0] = opcode;
   const std::uint64_t n = content.size();
   for (int i = 0; i < 8; ++i) prefix[1 + i] = static_cast<std::uint8_t>(n >> (8 * i));
-  data_crc_ = crc32(prefix, data_crc_);
-  data_crc_ = crc32(content, data_crc_);
+  *crc = crc32(prefix, *crc);
+  *crc = crc32(content, *crc);
   write_bytes(prefix);
   write_bytes(content);
 }
@@ -140,14 +165,7 @@ std::uint16_t Writer::add_schema(std::string_view name, std::string_view encodin
                                  std::span<const std::uint8_t> data) {
   Schema s{static_cast<std::uint16_t>(schemas_.size() + 1), std::string(name),
            std::string(encoding), std::vector<std::uint8_t>(data.begin(), data.end())};
-  std::vector<std::uint8_t> c;
-  Put(&c)
-      .u16(s.id)
-      .str(s.name)
-      .str(s.encoding)
-      .u32(static_cast<std::uint32_t>(s.data.size()))
-      .raw(s.data.data(), s.data.size());
-  put_record(Op::kSchema, c);
+  put_record(Op::kSchema, encode(s));
   std::fflush(file_);
   schemas_.push_back(std::move(s));
   return schemas_.back().id;
@@ -157,11 +175,7 @@ std::uint16_t Writer::add_channel(std::uint16_t schema_id, std::string_view topi
                                   std::string_view message_encoding, const Metadata& metadata) {
   Channel ch{static_cast<std::uint16_t>(channels_.size() + 1), schema_id, std::string(topic),
              std::string(message_encoding), metadata};
-  std::vector<std::uint8_t> c;
-  Put p(&c);
-  p.u16(ch.id).u16(ch.schema_id).str(ch.topic).str(ch.message_encoding);
-  put_map(p, ch.metadata);
-  put_record(Op::kChannel, c);
+  put_record(Op::kChannel, encode(ch));
   std::fflush(file_);
   channels_.push_back(std::move(ch));
   return channels_.back().id;
@@ -261,16 +275,7 @@ void Writer::close() {
   const std::uint64_t summary_start = stats_.bytes_written;
   std::uint32_t summary_crc = 0;
   auto summary_record = [&](std::uint8_t op, const std::vector<std::uint8_t>& content) {
-    std::uint8_t prefix[detail::kRecordPrefix];
-    prefix[0] = op;
-    for (int i = 0; i < 8; ++i) {
-      prefix[1 + i] =
-          static_cast<std::uint8_t>(static_cast<std::uint64_t>(content.size()) >> (8 * i));
-    }
-    summary_crc = crc32(prefix, summary_crc);
-    summary_crc = crc32(content, summary_crc);
-    write_bytes(prefix);
-    write_bytes(content);
+    put_record(op, content, &summary_crc);
   };
   auto group = [&](std::uint8_t op, auto&& emit) {
     const std::uint64_t start = stats_.bytes_written;
@@ -278,25 +283,10 @@ void Writer::close() {
     if (stats_.bytes_written > start) groups.push_back({op, start, stats_.bytes_written - start});
   };
   group(Op::kSchema, [&] {
-    for (const Schema& s : schemas_) {
-      std::vector<std::uint8_t> r;
-      Put(&r)
-          .u16(s.id)
-          .str(s.name)
-          .str(s.encoding)
-          .u32(static_cast<std::uint32_t>(s.data.size()))
-          .raw(s.data.data(), s.data.size());
-      summary_record(Op::kSchema, r);
-    }
+    for (const Schema& s : schemas_) summary_record(Op::kSchema, encode(s));
   });
   group(Op::kChannel, [&] {
-    for (const Channel& ch : channels_) {
-      std::vector<std::uint8_t> r;
-      Put p(&r);
-      p.u16(ch.id).u16(ch.schema_id).str(ch.topic).str(ch.message_encoding);
-      put_map(p, ch.metadata);
-      summary_record(Op::kChannel, r);
-    }
+    for (const Channel& ch : channels_) summary_record(Op::kChannel, encode(ch));
   });
   group(Op::kStatistics, [&] {
     std::vector<std::uint8_t> r;

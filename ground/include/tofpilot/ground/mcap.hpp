@@ -102,7 +102,10 @@ class Writer {
 
  private:
   struct ChunkIndex;
-  void put_record(std::uint8_t opcode, const std::vector<std::uint8_t>& content);
+  void put_record(std::uint8_t opcode, const std::vector<std::uint8_t>& content);  ///< data section
+  /// Writes one record and continues `crc` over it (the data section's or the summary's).
+  void put_record(std::uint8_t opcode, const std::vector<std::uint8_t>& content,
+                  std::uint32_t* crc);
   void write_bytes(std::span<const std::uint8_t> bytes);
 
   std::filesystem::path path_;
