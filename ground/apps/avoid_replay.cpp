@@ -56,9 +56,7 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
   std::map<std::uint16_t, std::string> topics;
   bool has_depth = false;
   for (const auto& [id, ch] : file.channels) {
-    const mcap::Schema* s = file.schema_of(ch);
-    if (s == nullptr || ch.message_encoding != "cdr") continue;
-    if (const auto k = kind_of_type(s->name)) {
+    if (const auto k = kind_of_channel(file, ch)) {
       kinds[id] = *k;
       topics[id] = ch.topic;
       has_depth = has_depth || ch.topic == "tofpilot/depth";

@@ -120,8 +120,14 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
   wo.compression = o.compression;
   mcap::Writer writer(o.output, wo);
   RecordingChannels channels(&writer);
-  const std::uint16_t depth_ch = channels.channel(*idl::find_topic("tofpilot/depth"));
-  const std::uint16_t state_ch = channels.channel(*idl::find_topic("tofpilot/state"));
+  std::map<std::uint16_t, std::string> topic_of;  // channel id -> topic, for the counts
+  const auto channel = [&](const char* topic) {
+    const std::uint16_t id = channels.channel(*idl::find_topic(topic));
+    topic_of[id] = topic;
+    return id;
+  };
+  const std::uint16_t depth_ch = channel("tofpilot/depth");
+  const std::uint16_t state_ch = channel("tofpilot/state");
 
   // ToF frames (the onboard reader names file and line on bad input).
   std::vector<onboard::cli::TofRecordFrame> frames;
@@ -226,7 +232,7 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
       const std::size_t v_p[3] = {vicon.column("posx"), vicon.column("posy"), vicon.column("posz")};
       const std::size_t v_q[4] = {vicon.column("qw"), vicon.column("qx"), vicon.column("qy"),
                                   vicon.column("qz")};
-      const std::uint16_t truth_ch = channels.channel(*idl::find_topic("tofpilot/truth"));
+      const std::uint16_t truth_ch = channel("tofpilot/truth");
       std::map<std::string, std::vector<std::pair<double, idl::DroneState>>> by_object;
       for (const auto& [line, row] : vicon.rows) {
         const std::string& name = row[v_name];
@@ -303,7 +309,7 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
                          std::to_string(frames.size()) + " frames in " + shown("state_ToF.csv"));
     }
     // Channel metadata says which fields are the golden files' (branch and dead_end are not).
-    const std::uint16_t decision_ch = channels.channel(*idl::find_topic("tofpilot/decision"));
+    const std::uint16_t decision_ch = channel("tofpilot/decision");
     writer.add_metadata("tofpilot.golden", {{"topic", "tofpilot/decision"},
                                             {"file", golden.string()},
                                             {"fields_not_in_golden", "branch dead_end"}});
@@ -360,11 +366,9 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
   std::uint32_t sequence = 0;
   for (const Out& m : out) {
     writer.write(m.channel, sequence++, m.time_ns, m.time_ns, m.payload);
+    ++report.messages[topic_of.at(m.channel)];
   }
   writer.close();
-  const mcap::File check = mcap::File::read(o.output);
-  for (const mcap::Message& m : check.messages)
-    ++report.messages[check.channels.at(m.channel_id).topic];
   report.duration_s =
       out.empty() ? 0.0 : static_cast<double>(out.back().time_ns - out.front().time_ns) * 1e-9;
   return report;

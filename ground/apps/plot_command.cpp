@@ -244,8 +244,8 @@ double plain_track(std::ostringstream& s, double y0,
   return y0 + h + 40;
 }
 
-double heatmaps(std::ostringstream& s, double y0, const DroneData& d, double t_first, double start,
-                double end, int count) {
+double heatmaps(std::ostringstream& s, double y0, const DroneData& d, double start, double end,
+                int count) {
   std::vector<const std::pair<double, idl::DepthFrame>*> chosen;
   std::vector<const std::pair<double, idl::DepthFrame>*> in;
   for (const auto& f : d.frames) {
@@ -258,7 +258,6 @@ double heatmaps(std::ostringstream& s, double y0, const DroneData& d, double t_f
   const double gap = 8;
   const double side = std::min(
       74.0, (kWidth - kMargin - 20 - gap * static_cast<double>(n - 1)) / static_cast<double>(n));
-  const double cell = side / 8;
   s << "<text class=\"fp-title\" x=\"" << kMargin << "\" y=\"" << y0 - 8 << "\">ToF frames "
     << num(start, 1) << "–" << num(end, 1)
     << " s (8x8, row 0 = top, col 0 = left; grey = no valid target; colour: 0 m dark … 4 m "
@@ -282,8 +281,6 @@ double heatmaps(std::ostringstream& s, double y0, const DroneData& d, double t_f
     s << "<text class=\"fp-tick\" x=\"" << num(x + side / 2) << "\" y=\"" << num(y0 + side + 14)
       << "\" text-anchor=\"middle\">" << num(chosen[i]->first, 2) << " s</text>\n";
   }
-  (void)cell;
-  (void)t_first;
   return y0 + side + 30;
 }
 
@@ -298,25 +295,11 @@ int run_plot(const PlotArgs& a) {
   for (const mcap::Problem& p : f.problems)
     std::cerr << a.input << ": offset " << p.offset << ": " << p.what << "\n";
   // Decode what the plot uses, per drone.
+  // Times are first kept on the drone's clock in s, then shifted so that the first state or
+  // frame is at 0.
   std::map<std::uint16_t, DroneData> drones;
-  std::uint64_t t0_ns = UINT64_MAX;
-  for (const mcap::Message* m : f.by_log_time()) {
-    const mcap::Channel& ch = f.channels.at(m->channel_id);
-    if (ch.topic == "tofpilot/state") {
-      idl::DroneState s;
-      if (!idl::cdr::decode(m->data, &s)) t0_ns = std::min(t0_ns, s.stamp_ns);
-    } else if (ch.topic == "tofpilot/depth") {
-      idl::DepthFrame d;
-      if (!idl::cdr::decode(m->data, &d)) t0_ns = std::min(t0_ns, d.drone_stamp_ns);
-    }
-  }
-  if (t0_ns == UINT64_MAX) {
-    std::cerr << "error: " << a.input << ": no tofpilot/state or tofpilot/depth messages to plot\n";
-    return kExitRuntime;
-  }
-  const auto secs = [&](std::uint64_t ns) {
-    return (static_cast<double>(ns) - static_cast<double>(t0_ns)) * 1e-9;
-  };
+  double t0 = std::numeric_limits<double>::infinity();
+  const auto secs = [](std::uint64_t ns) { return static_cast<double>(ns) * 1e-9; };
   for (const mcap::Message* m : f.by_log_time()) {
     const std::string& topic = f.channels.at(m->channel_id).topic;
     if (topic == "tofpilot/state" || topic == "tofpilot/truth") {
@@ -328,6 +311,7 @@ int run_plot(const PlotArgs& a) {
       }
       DroneData& d = drones[s.drone_id];
       const double t = secs(s.stamp_ns);
+      if (topic == "tofpilot/state") t0 = std::min(t0, t);
       const double speed = std::hypot(static_cast<double>(s.velocity_mps[0]),
                                       static_cast<double>(s.velocity_mps[1]));
       const sim::TrackPoint p{t, {s.position_m[0], s.position_m[1]}, speed};
@@ -345,6 +329,7 @@ int run_plot(const PlotArgs& a) {
       if (idl::cdr::decode(m->data, &fr)) continue;
       DroneData& d = drones[fr.drone_id];
       const double t = secs(fr.drone_stamp_ns);
+      t0 = std::min(t0, t);
       double nearest = std::numeric_limits<double>::quiet_NaN();
       const std::size_t zones = fr.resolution == 4 ? 16 : 64;
       for (std::size_t z = 0; z < zones; ++z) {
@@ -380,7 +365,20 @@ int run_plot(const PlotArgs& a) {
       d.decision_yaw.push_back({t, dec.sp_yaw_rate_dps});
     }
   }
+  if (!std::isfinite(t0)) {
+    std::cerr << "error: " << a.input << ": no tofpilot/state or tofpilot/depth messages to plot\n";
+    return kExitRuntime;
+  }
   for (auto& [id, d] : drones) {
+    for (auto* series : {&d.speed, &d.height, &d.climb, &d.nearest_m, &d.cmd_vx, &d.cmd_yaw,
+                         &d.decision_vx, &d.decision_yaw}) {
+      for (Sample& p : *series) p.t -= t0;
+    }
+    for (auto& e : d.events) e.first -= t0;
+    for (auto* track : {&d.track, &d.estimate_track}) {
+      for (sim::TrackPoint& p : *track) p.t_s -= t0;
+    }
+    for (auto& fr : d.frames) fr.first -= t0;
     if (!d.has_truth) d.track = d.estimate_track;
     if (d.cmd_vx.empty()) {  // e.g. an imported dataset record: the golden setpoints
       d.cmd_vx = d.decision_vx;
@@ -495,7 +493,7 @@ int run_plot(const PlotArgs& a) {
   panel(body, y, ph, 0, t1, "commanded yaw rate (CCW +)", "°/s",
         {{&d.cmd_yaw, "fp-l4", "yaw rate setpoint"}}, d.events);
   y += ph + 60;
-  y = heatmaps(body, y, d, 0, hm_start, hm_end, a.heatmap_frames) + 10;
+  y = heatmaps(body, y, d, hm_start, hm_end, a.heatmap_frames) + 10;
   body << "<text class=\"fp-tick\" x=\"" << kMargin + (kWidth - kMargin - 20) / 2 << "\" y=\"" << y
        << "\" text-anchor=\"middle\">time (s) on the drone's clock; dashed lines: take-off / land "
           "/ stop</text>\n";

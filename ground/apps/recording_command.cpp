@@ -390,6 +390,8 @@ int run_inspect(const InspectArgs& a) {
     std::map<std::uint16_t, std::vector<std::uint64_t>> times;  // per drone
   };
   std::map<std::uint16_t, Stats> per_channel;
+  std::map<std::uint16_t, std::optional<idl::MessageKind>> kinds;  // looked up once per channel
+  for (const auto& [id, ch] : f.channels) kinds[id] = kind_of_channel(f, ch);
   std::uint64_t first = UINT64_MAX;
   std::uint64_t last = 0;
   for (const mcap::Message& m : f.messages) {
@@ -399,10 +401,8 @@ int run_inspect(const InspectArgs& a) {
     s.last = std::max(s.last, m.log_time_ns);
     first = std::min(first, m.log_time_ns);
     last = std::max(last, m.log_time_ns);
-    const mcap::Channel& ch = f.channels.at(m.channel_id);
-    const mcap::Schema* schema = f.schema_of(ch);
-    const auto kind = schema != nullptr ? kind_of_type(schema->name) : std::nullopt;
-    if (kind && ch.message_encoding == "cdr" && idl::cdr::check(*kind, m.data)) ++s.bad;
+    const auto& kind = kinds.at(m.channel_id);
+    if (kind && idl::cdr::check(*kind, m.data)) ++s.bad;
     s.times[idl::cdr::peek_drone_id(m.data).value_or(0xFFFF)].push_back(m.log_time_ns);
   }
   const double duration = f.messages.empty() ? 0.0 : static_cast<double>(last - first) * 1e-9;

@@ -42,9 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     volatile std::uint8_t sink = 0;
     for (const std::uint8_t b : m.data)
       sink = static_cast<std::uint8_t>(sink ^ b);  // in bounds (ASan)
-    const ground::mcap::Schema* schema = f.schema_of(ch->second);
-    if (schema == nullptr) continue;
-    const auto kind = ground::kind_of_type(schema->name);
+    const auto kind = ground::kind_of_channel(f, ch->second);
     if (!kind) continue;
     switch (*kind) {
 #define TOFPILOT_FUZZ_KIND(Name, snake, FIELDS) \

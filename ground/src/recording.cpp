@@ -66,6 +66,13 @@ std::optional<idl::MessageKind> kind_of_type(std::string_view type_name) {
   return std::nullopt;
 }
 
+std::optional<idl::MessageKind> kind_of_channel(const mcap::File& file,
+                                                const mcap::Channel& channel) {
+  const mcap::Schema* schema = file.schema_of(channel);
+  if (schema == nullptr || channel.message_encoding != "cdr") return std::nullopt;
+  return kind_of_type(schema->name);
+}
+
 std::uint16_t RecordingChannels::channel(const idl::TopicInfo& topic) {
   return channel(topic.name, topic.kind, topic.qos);
 }
@@ -287,8 +294,10 @@ ReplayReport replay(const ReplayOptions& o) {
     std::unique_ptr<dds::RawWriter> writer;
   };
   std::map<std::uint16_t, Out> writers;
+  std::set<std::string> in_file;  // topics of the channels looked at
   for (const auto& [id, ch] : file.channels) {
     if (!wanted.empty() && wanted.count(ch.topic) == 0) continue;
+    in_file.insert(ch.topic);
     const mcap::Schema* schema = file.schema_of(ch);
     std::string why;
     std::optional<idl::MessageKind> kind;
@@ -315,12 +324,8 @@ ReplayReport replay(const ReplayOptions& o) {
     report.rejected[ch.topic] = 0;
   }
   for (const std::string& t : wanted) {
-    if (report.published.count(t) == 0) {
-      bool skipped = false;
-      for (const std::string& s : report.skipped_channels)
-        skipped |= s.find("'" + t + "'") != std::string::npos;
-      if (!skipped) report.skipped_channels.push_back("topic '" + t + "' is not in the file");
-    }
+    if (in_file.count(t) == 0)
+      report.skipped_channels.push_back("topic '" + t + "' is not in the file");
   }
 
   std::vector<const mcap::Message*> messages;

@@ -35,6 +35,10 @@ namespace tofpilot::ground {
 [[nodiscard]] idl::QosProfile replay_qos(const mcap::Channel& channel);
 /// The kind whose DDS type name this is (tofpilot::msg::DepthFrame, ...).
 [[nodiscard]] std::optional<idl::MessageKind> kind_of_type(std::string_view type_name);
+/// The kind a channel of `file` carries: its schema exists, names a tofpilot type, and the
+/// message encoding is `cdr`; nullopt otherwise.
+[[nodiscard]] std::optional<idl::MessageKind> kind_of_channel(const mcap::File& file,
+                                                              const mcap::Channel& channel);
 
 /// Writes the schema + channel of `topic` (once) and returns the channel id.
 class RecordingChannels {
