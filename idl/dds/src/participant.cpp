@@ -190,23 +190,20 @@ SampleCounters Writer<Msg>::counters() const {
 // take_one() needs that lock. So the callback never blocks on our locks: it raises `pending`
 // (signal_mutex is never held across middleware calls) and, in listener mode, drains only if
 // it gets take_mutex with try_lock; whoever holds take_mutex re-checks `pending` when done.
-template <typename Msg>
-struct Reader<Msg>::State {
-  std::unique_ptr<detail::ReaderBackend<Msg>> backend;
-  std::optional<std::uint16_t> drone;
-  std::mutex take_mutex;  // serialises drains; guards counters and on_sample
+// Shared by typed and raw readers; `Sample` is what the listener gets.
+namespace detail {
+template <typename Sample>
+struct DeliveryState {
+  std::mutex take_mutex;  // serialises drains; guards on_sample and what the drains count
   std::mutex signal_mutex;
   std::condition_variable cv;
   bool pending = true;  // data may be there (also right after creation: late-joiner samples)
   std::atomic<bool> listener_mode{false};
-  std::function<void(const Msg&)> on_sample;
-  SampleCounters counters;
+  std::function<void(Sample)> on_sample;
 
-  bool take_pending() {
+  void clear_pending() {
     std::lock_guard<std::mutex> lock(signal_mutex);
-    const bool was = pending;
     pending = false;
-    return was;
   }
   void raise_pending() {
     {
@@ -215,11 +212,56 @@ struct Reader<Msg>::State {
     }
     cv.notify_all();
   }
+  bool wait(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(signal_mutex);
+    return cv.wait_for(lock, timeout, [this] { return pending; });
+  }
+  // Listener mode: `drain_all` (take_mutex held) hands everything available to on_sample,
+  // without ever blocking the caller.
+  template <typename DrainAll>
+  void deliver(DrainAll&& drain_all) {
+    for (;;) {
+      std::unique_lock<std::mutex> lock(take_mutex, std::try_to_lock);
+      if (!lock.owns_lock()) return;  // the holder re-checks `pending`
+      if (!on_sample) return;
+      drain_all();
+      lock.unlock();
+      std::lock_guard<std::mutex> signal(signal_mutex);
+      if (!pending) return;
+    }
+  }
+  // The middleware's data callback.
+  template <typename DrainAll>
+  void on_data(DrainAll&& drain_all) {
+    raise_pending();
+    if (listener_mode.load()) deliver(drain_all);
+  }
+  template <typename DrainAll>
+  void set_listener(std::function<void(Sample)> listener, DrainAll&& drain_all) {
+    {
+      std::lock_guard<std::mutex> lock(take_mutex);
+      on_sample = std::move(listener);
+      listener_mode = static_cast<bool>(on_sample);
+    }
+    if (listener_mode.load()) {
+      raise_pending();
+      deliver(drain_all);  // what arrived before the listener was set (late-joiner samples)
+    }
+  }
+};
+
+}  // namespace detail
+
+template <typename Msg>
+struct Reader<Msg>::State : detail::DeliveryState<const Msg&> {
+  std::unique_ptr<detail::ReaderBackend<Msg>> backend;
+  std::optional<std::uint16_t> drone;
+  SampleCounters counters;  // guarded by take_mutex
 
   // Moves valid samples of the selected drone to `sink`; take_mutex held.
   template <typename Sink>
   std::size_t drain(std::size_t max, Sink&& sink) {
-    (void)take_pending();
+    this->clear_pending();
     std::size_t n = 0;
     Msg m{};
     while (n < max && backend->take_one(&m)) {
@@ -237,18 +279,8 @@ struct Reader<Msg>::State {
     }
     return n;
   }
-
-  // Listener mode: deliver everything available, without ever blocking the caller.
-  void deliver() {
-    for (;;) {
-      std::unique_lock<std::mutex> lock(take_mutex, std::try_to_lock);
-      if (!lock.owns_lock()) return;  // the holder re-checks `pending`
-      if (!on_sample) return;
-      drain(SIZE_MAX, [this](const Msg& m) { on_sample(m); });
-      lock.unlock();
-      std::lock_guard<std::mutex> signal(signal_mutex);
-      if (!pending) return;
-    }
+  void drain_to_listener() {
+    drain(SIZE_MAX, [this](const Msg& m) { this->on_sample(m); });
   }
 };
 
@@ -259,10 +291,7 @@ Reader<Msg>::Reader(std::unique_ptr<detail::ReaderBackend<Msg>> backend,
   state_->backend = std::move(backend);
   state_->drone = drone;
   State* s = state_.get();
-  s->backend->set_data_callback([s] {
-    s->raise_pending();
-    if (s->listener_mode.load()) s->deliver();
-  });
+  s->backend->set_data_callback([s] { s->on_data([s] { s->drain_to_listener(); }); });
 }
 
 template <typename Msg>
@@ -279,21 +308,13 @@ std::size_t Reader<Msg>::take(std::vector<Msg>* out, std::size_t max) {
 
 template <typename Msg>
 bool Reader<Msg>::wait(std::chrono::milliseconds timeout) {
-  std::unique_lock<std::mutex> lock(state_->signal_mutex);
-  return state_->cv.wait_for(lock, timeout, [this] { return state_->pending; });
+  return state_->wait(timeout);
 }
 
 template <typename Msg>
 void Reader<Msg>::on_sample(std::function<void(const Msg&)> on_sample) {
-  {
-    std::lock_guard<std::mutex> lock(state_->take_mutex);
-    state_->on_sample = std::move(on_sample);
-    state_->listener_mode = static_cast<bool>(state_->on_sample);
-  }
-  if (state_->listener_mode.load()) {
-    state_->raise_pending();
-    state_->deliver();  // what arrived before the listener was set (late-joiner samples)
-  }
+  State* s = state_.get();
+  s->set_listener(std::move(on_sample), [s] { s->drain_to_listener(); });
 }
 
 template <typename Msg>
@@ -396,29 +417,12 @@ bool RawWriter::wait_for_acknowledgments(std::chrono::milliseconds timeout) {
 EndpointStatus RawWriter::status() const { return backend_->status(); }
 SampleCounters RawWriter::counters() const { return counters_; }
 
-// Same locking scheme as Reader<Msg>::State (see there).
-struct RawReader::State {
+struct RawReader::State : detail::DeliveryState<SerializedSample&&> {
   std::unique_ptr<detail::RawReaderBackend> backend;
-  std::mutex take_mutex;
-  std::mutex signal_mutex;
-  std::condition_variable cv;
-  bool pending = true;
-  std::atomic<bool> listener_mode{false};
-  std::function<void(SerializedSample&&)> on_sample;
   std::atomic<std::uint64_t> received{0};
-  void raise_pending() {
-    {
-      std::lock_guard<std::mutex> lock(signal_mutex);
-      pending = true;
-    }
-    cv.notify_all();
-  }
   template <typename Sink>
   std::size_t drain(std::size_t max, Sink&& sink) {
-    {
-      std::lock_guard<std::mutex> lock(signal_mutex);
-      pending = false;
-    }
+    clear_pending();
     std::size_t n = 0;
     SerializedSample s;
     while (n < max && backend->take_one(&s)) {
@@ -433,16 +437,8 @@ struct RawReader::State {
     }
     return n;
   }
-  void deliver() {
-    for (;;) {
-      std::unique_lock<std::mutex> lock(take_mutex, std::try_to_lock);
-      if (!lock.owns_lock()) return;
-      if (!on_sample) return;
-      drain(SIZE_MAX, [this](SerializedSample&& m) { on_sample(std::move(m)); });
-      lock.unlock();
-      std::lock_guard<std::mutex> signal(signal_mutex);
-      if (!pending) return;
-    }
+  void drain_to_listener() {
+    drain(SIZE_MAX, [this](SerializedSample&& m) { on_sample(std::move(m)); });
   }
 };
 
@@ -450,10 +446,7 @@ RawReader::RawReader(std::unique_ptr<detail::RawReaderBackend> backend)
     : state_(std::make_unique<State>()) {
   state_->backend = std::move(backend);
   State* s = state_.get();
-  s->backend->set_data_callback([s] {
-    s->raise_pending();
-    if (s->listener_mode.load()) s->deliver();
-  });
+  s->backend->set_data_callback([s] { s->on_data([s] { s->drain_to_listener(); }); });
 }
 RawReader::~RawReader() { state_->backend->set_data_callback(nullptr); }
 
@@ -462,20 +455,10 @@ std::size_t RawReader::take(std::vector<SerializedSample>* out, std::size_t max)
   std::lock_guard<std::mutex> lock(state_->take_mutex);
   return state_->drain(max, [out](SerializedSample&& m) { out->push_back(std::move(m)); });
 }
-bool RawReader::wait(std::chrono::milliseconds timeout) {
-  std::unique_lock<std::mutex> lock(state_->signal_mutex);
-  return state_->cv.wait_for(lock, timeout, [this] { return state_->pending; });
-}
+bool RawReader::wait(std::chrono::milliseconds timeout) { return state_->wait(timeout); }
 void RawReader::on_sample(std::function<void(SerializedSample&&)> on_sample) {
-  {
-    std::lock_guard<std::mutex> lock(state_->take_mutex);
-    state_->on_sample = std::move(on_sample);
-    state_->listener_mode = static_cast<bool>(state_->on_sample);
-  }
-  if (state_->listener_mode.load()) {
-    state_->raise_pending();
-    state_->deliver();
-  }
+  State* s = state_.get();
+  s->set_listener(std::move(on_sample), [s] { s->drain_to_listener(); });
 }
 EndpointStatus RawReader::status() const { return state_->backend->status(); }
 std::uint64_t RawReader::received() const { return state_->received.load(); }
