@@ -129,32 +129,32 @@ class CycWriter final : public WriterBackend<Neutral> {
   AtomicStatus status_;
 };
 
-template <typename Neutral>
-class CycReader final : public ReaderBackend<Neutral> {
+// The DDS reader with its listener and status, shared by typed and raw readers.
+class CycReaderEndpoint {
  public:
-  CycReader(dds_entity_t participant, dds_entity_t topic, const QosSpec& qos) {
+  CycReaderEndpoint(dds_entity_t participant, dds_entity_t topic, const QosSpec& qos) {
     const Qos q(qos);
     dds_listener_t* l = dds_create_listener(this);
     dds_lset_data_available(l, [](dds_entity_t, void* self) {
-      auto* r = static_cast<CycReader*>(self);
+      auto* r = static_cast<CycReaderEndpoint*>(self);
       std::lock_guard<std::mutex> lock(r->callback_mutex_);
       if (r->callback_) r->callback_();
     });
     dds_lset_subscription_matched(
         l, [](dds_entity_t, const dds_subscription_matched_status_t s, void* self) {
-          static_cast<CycReader*>(self)->status_.matched = s.current_count;
+          static_cast<CycReaderEndpoint*>(self)->status_.matched = s.current_count;
         });
     dds_lset_requested_incompatible_qos(
         l, [](dds_entity_t, const dds_requested_incompatible_qos_status_t s, void* self) {
-          static_cast<CycReader*>(self)->status_.incompatible_qos = s.total_count;
+          static_cast<CycReaderEndpoint*>(self)->status_.incompatible_qos = s.total_count;
         });
     dds_lset_requested_deadline_missed(
         l, [](dds_entity_t, const dds_requested_deadline_missed_status_t s, void* self) {
-          static_cast<CycReader*>(self)->status_.deadline_missed = s.total_count;
+          static_cast<CycReaderEndpoint*>(self)->status_.deadline_missed = s.total_count;
         });
     dds_lset_liveliness_changed(
         l, [](dds_entity_t, const dds_liveliness_changed_status_t s, void* self) {
-          auto* r = static_cast<CycReader*>(self);
+          auto* r = static_cast<CycReaderEndpoint*>(self);
           r->status_.alive_writers = s.alive_count;
           if (s.not_alive_count_change > 0) {
             r->status_.liveliness_lost += static_cast<std::uint64_t>(s.not_alive_count_change);
@@ -164,11 +164,32 @@ class CycReader final : public ReaderBackend<Neutral> {
     dds_delete_listener(l);
     if (reader_ < 0) throw DdsError("cyclone: cannot create a reader: " + error_text(reader_));
   }
-  ~CycReader() override {
+  ~CycReaderEndpoint() {
     dds_set_listener(reader_, nullptr);
     dds_delete(reader_);
   }
+  CycReaderEndpoint(const CycReaderEndpoint&) = delete;
+  CycReaderEndpoint& operator=(const CycReaderEndpoint&) = delete;
 
+  void set_callback(std::function<void()> callback) {
+    std::lock_guard<std::mutex> lock(callback_mutex_);
+    callback_ = std::move(callback);
+  }
+  [[nodiscard]] EndpointStatus load_status() const { return status_.load(); }
+
+ protected:
+  dds_entity_t reader_ = 0;
+
+ private:
+  std::mutex callback_mutex_;
+  std::function<void()> callback_;
+  AtomicStatus status_;
+};
+
+template <typename Neutral>
+class CycReader final : public ReaderBackend<Neutral>, public CycReaderEndpoint {
+ public:
+  using CycReaderEndpoint::CycReaderEndpoint;
   bool take_one(Neutral* out) override {
     typename CycTypes<Neutral>::Data data{};
     void* buffer = &data;
@@ -183,16 +204,9 @@ class CycReader final : public ReaderBackend<Neutral> {
     }
   }
   void set_data_callback(std::function<void()> callback) override {
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    callback_ = std::move(callback);
+    set_callback(std::move(callback));
   }
-  EndpointStatus status() const override { return status_.load(); }
-
- private:
-  dds_entity_t reader_ = 0;
-  std::mutex callback_mutex_;
-  std::function<void()> callback_;
-  AtomicStatus status_;
+  EndpointStatus status() const override { return load_status(); }
 };
 
 // ---- raw (serialized) endpoints ------------------------------------------------------------
@@ -221,32 +235,9 @@ class CycRawWriter final : public RawWriterBackend {
 
 // dds_takecdr hands out the received serdata; its serialized form is the SerializedPayload
 // with the encapsulation header (dds.md §9.1).
-class CycRawReader final : public RawReaderBackend {
+class CycRawReader final : public RawReaderBackend, public CycReaderEndpoint {
  public:
-  CycRawReader(dds_entity_t participant, dds_entity_t topic, const QosSpec& qos) {
-    const Qos q(qos);
-    dds_listener_t* l = dds_create_listener(this);
-    dds_lset_data_available(l, [](dds_entity_t, void* self) {
-      auto* r = static_cast<CycRawReader*>(self);
-      std::lock_guard<std::mutex> lock(r->callback_mutex_);
-      if (r->callback_) r->callback_();
-    });
-    dds_lset_subscription_matched(
-        l, [](dds_entity_t, const dds_subscription_matched_status_t s, void* self) {
-          static_cast<CycRawReader*>(self)->status_.matched = s.current_count;
-        });
-    dds_lset_requested_incompatible_qos(
-        l, [](dds_entity_t, const dds_requested_incompatible_qos_status_t s, void* self) {
-          static_cast<CycRawReader*>(self)->status_.incompatible_qos = s.total_count;
-        });
-    reader_ = dds_create_reader(participant, topic, q.get(), l);
-    dds_delete_listener(l);
-    if (reader_ < 0) throw DdsError("cyclone: cannot create a raw reader: " + error_text(reader_));
-  }
-  ~CycRawReader() override {
-    dds_set_listener(reader_, nullptr);
-    dds_delete(reader_);
-  }
+  using CycReaderEndpoint::CycReaderEndpoint;
   bool take_one(SerializedSample* out) override {
     for (;;) {
       ddsi_serdata* sd = nullptr;
@@ -267,16 +258,9 @@ class CycRawReader final : public RawReaderBackend {
     }
   }
   void set_data_callback(std::function<void()> callback) override {
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    callback_ = std::move(callback);
+    set_callback(std::move(callback));
   }
-  EndpointStatus status() const override { return status_.load(); }
-
- private:
-  dds_entity_t reader_ = 0;
-  std::mutex callback_mutex_;
-  std::function<void()> callback_;
-  AtomicStatus status_;
+  EndpointStatus status() const override { return load_status(); }
 };
 
 // Domains we created with an explicit configuration, shared by the participants of this

@@ -167,10 +167,10 @@ void make_loopback_only(fdds::DomainParticipantQos* qos) {
   builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
 }
 
-template <typename Neutral>
-class FastWriter final : public WriterBackend<Neutral>, public fdds::DataWriterListener {
+// The DataWriter / DataReader with its listener and status, shared by typed and raw endpoints.
+class FastWriterEndpoint : public fdds::DataWriterListener {
  public:
-  FastWriter(fdds::Publisher* publisher, fdds::Topic* topic, const QosSpec& qos)
+  FastWriterEndpoint(fdds::Publisher* publisher, fdds::Topic* topic, const QosSpec& qos)
       : publisher_(publisher) {
     fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
     apply(qos, &q);
@@ -185,21 +185,15 @@ class FastWriter final : public WriterBackend<Neutral>, public fdds::DataWriterL
       throw DdsError("fastdds: cannot create a writer on '" + topic->get_name() + "'");
     }
   }
-  ~FastWriter() override { publisher_->delete_datawriter(writer_); }
-  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
-    const auto ms = timeout.count();
-    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
-               static_cast<std::int32_t>(ms / 1000),
-               static_cast<std::uint32_t>((ms % 1000) * 1'000'000))) ==
+  ~FastWriterEndpoint() override { publisher_->delete_datawriter(writer_); }
+  FastWriterEndpoint(const FastWriterEndpoint&) = delete;
+  FastWriterEndpoint& operator=(const FastWriterEndpoint&) = delete;
+
+  bool wait_for_acks(std::chrono::milliseconds timeout) {
+    return writer_->wait_for_acknowledgments(to_duration(timeout)) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
-
-  bool write(const Neutral& msg) override {
-    typename FastTypes<Neutral>::Data data;
-    to_vendor(msg, &data);
-    return writer_->write(&data);
-  }
-  EndpointStatus status() const override { return status_.load(); }
+  [[nodiscard]] EndpointStatus load_status() const { return status_.load(); }
 
   void on_publication_matched(fdds::DataWriter*,
                               const fdds::PublicationMatchedStatus& info) override {
@@ -214,16 +208,17 @@ class FastWriter final : public WriterBackend<Neutral>, public fdds::DataWriterL
     status_.incompatible_qos = static_cast<std::uint64_t>(s.total_count);
   }
 
+ protected:
+  fdds::DataWriter* writer_ = nullptr;
+
  private:
   fdds::Publisher* publisher_;
-  fdds::DataWriter* writer_ = nullptr;
   AtomicStatus status_;
 };
 
-template <typename Neutral>
-class FastReader final : public ReaderBackend<Neutral>, public fdds::DataReaderListener {
+class FastReaderEndpoint : public fdds::DataReaderListener {
  public:
-  FastReader(fdds::Subscriber* subscriber, fdds::Topic* topic, const QosSpec& qos)
+  FastReaderEndpoint(fdds::Subscriber* subscriber, fdds::Topic* topic, const QosSpec& qos)
       : subscriber_(subscriber) {
     fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
     apply(qos, &q);
@@ -232,27 +227,18 @@ class FastReader final : public ReaderBackend<Neutral>, public fdds::DataReaderL
       throw DdsError("fastdds: cannot create a reader on '" + topic->get_name() + "'");
     }
   }
-  ~FastReader() override {
+  ~FastReaderEndpoint() override {
     reader_->set_listener(nullptr);
     subscriber_->delete_datareader(reader_);
   }
+  FastReaderEndpoint(const FastReaderEndpoint&) = delete;
+  FastReaderEndpoint& operator=(const FastReaderEndpoint&) = delete;
 
-  bool take_one(Neutral* out) override {
-    typename FastTypes<Neutral>::Data data;
-    fdds::SampleInfo info;
-    while (reader_->take_next_sample(&data, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) {
-        from_vendor(data, out);
-        return true;
-      }
-    }
-    return false;
-  }
-  void set_data_callback(std::function<void()> callback) override {
+  void set_callback(std::function<void()> callback) {
     std::lock_guard<std::mutex> lock(callback_mutex_);
     callback_ = std::move(callback);
   }
-  EndpointStatus status() const override { return status_.load(); }
+  [[nodiscard]] EndpointStatus load_status() const { return status_.load(); }
 
   void on_data_available(fdds::DataReader*) override {
     std::lock_guard<std::mutex> lock(callback_mutex_);
@@ -278,12 +264,50 @@ class FastReader final : public ReaderBackend<Neutral>, public fdds::DataReaderL
     status_.incompatible_qos = static_cast<std::uint64_t>(s.total_count);
   }
 
+ protected:
+  fdds::DataReader* reader_ = nullptr;
+
  private:
   fdds::Subscriber* subscriber_;
-  fdds::DataReader* reader_ = nullptr;
   std::mutex callback_mutex_;
   std::function<void()> callback_;
   AtomicStatus status_;
+};
+
+template <typename Neutral>
+class FastWriter final : public WriterBackend<Neutral>, public FastWriterEndpoint {
+ public:
+  using FastWriterEndpoint::FastWriterEndpoint;
+  bool write(const Neutral& msg) override {
+    typename FastTypes<Neutral>::Data data;
+    to_vendor(msg, &data);
+    return writer_->write(&data);
+  }
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
+    return wait_for_acks(timeout);
+  }
+  EndpointStatus status() const override { return load_status(); }
+};
+
+template <typename Neutral>
+class FastReader final : public ReaderBackend<Neutral>, public FastReaderEndpoint {
+ public:
+  using FastReaderEndpoint::FastReaderEndpoint;
+  bool take_one(Neutral* out) override {
+    typename FastTypes<Neutral>::Data data;
+    fdds::SampleInfo info;
+    while (reader_->take_next_sample(&data, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        from_vendor(data, out);
+        return true;
+      }
+    }
+    return false;
+  }
+  void set_data_callback(std::function<void()> callback) override {
+    set_callback(std::move(callback));
+  }
+  EndpointStatus status() const override { return load_status(); }
 };
 
 // ---- raw (serialized) endpoints: a pass-through type --------------------------------------
@@ -343,61 +367,25 @@ std::uint64_t to_ns(const frtps::Time_t& t) {
   return t.seconds() < 0 ? 0 : static_cast<std::uint64_t>(t.to_ns());
 }
 
-class FastRawWriter final : public RawWriterBackend, public fdds::DataWriterListener {
+class FastRawWriter final : public RawWriterBackend, public FastWriterEndpoint {
  public:
-  FastRawWriter(fdds::Publisher* publisher, fdds::Topic* topic, const QosSpec& qos)
-      : publisher_(publisher) {
-    fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
-    apply(qos, &q);
-    if (qos.reliable) {
-      q.reliable_writer_qos().times.heartbeatPeriod = to_duration(std::chrono::milliseconds(100));
-    }
-    writer_ = publisher_->create_datawriter(topic, q, this, fdds::StatusMask::all());
-    if (writer_ == nullptr) {
-      throw DdsError("fastdds: cannot create a raw writer on '" + topic->get_name() + "'");
-    }
-  }
-  ~FastRawWriter() override { publisher_->delete_datawriter(writer_); }
+  using FastWriterEndpoint::FastWriterEndpoint;
   bool write(std::span<const std::uint8_t> payload) override {
     data_.bytes.assign(payload.begin(), payload.end());
     return writer_->write(&data_);
   }
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {
-    return writer_->wait_for_acknowledgments(to_duration(timeout)) ==
-           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    return wait_for_acks(timeout);
   }
-  EndpointStatus status() const override { return status_.load(); }
-  void on_publication_matched(fdds::DataWriter*,
-                              const fdds::PublicationMatchedStatus& info) override {
-    status_.matched = static_cast<std::uint32_t>(info.current_count);
-  }
-  void on_offered_incompatible_qos(fdds::DataWriter*,
-                                   const fdds::OfferedIncompatibleQosStatus& s) override {
-    status_.incompatible_qos = static_cast<std::uint64_t>(s.total_count);
-  }
+  EndpointStatus status() const override { return load_status(); }
 
  private:
-  fdds::Publisher* publisher_;
-  fdds::DataWriter* writer_ = nullptr;
   RawData data_;
-  AtomicStatus status_;
 };
 
-class FastRawReader final : public RawReaderBackend, public fdds::DataReaderListener {
+class FastRawReader final : public RawReaderBackend, public FastReaderEndpoint {
  public:
-  FastRawReader(fdds::Subscriber* subscriber, fdds::Topic* topic, const QosSpec& qos)
-      : subscriber_(subscriber) {
-    fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
-    apply(qos, &q);
-    reader_ = subscriber_->create_datareader(topic, q, this, fdds::StatusMask::all());
-    if (reader_ == nullptr) {
-      throw DdsError("fastdds: cannot create a raw reader on '" + topic->get_name() + "'");
-    }
-  }
-  ~FastRawReader() override {
-    reader_->set_listener(nullptr);
-    subscriber_->delete_datareader(reader_);
-  }
+  using FastReaderEndpoint::FastReaderEndpoint;
   bool take_one(SerializedSample* out) override {
     RawData data;
     fdds::SampleInfo info;
@@ -410,29 +398,9 @@ class FastRawReader final : public RawReaderBackend, public fdds::DataReaderList
     return false;
   }
   void set_data_callback(std::function<void()> callback) override {
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    callback_ = std::move(callback);
+    set_callback(std::move(callback));
   }
-  EndpointStatus status() const override { return status_.load(); }
-  void on_data_available(fdds::DataReader*) override {
-    std::lock_guard<std::mutex> lock(callback_mutex_);
-    if (callback_) callback_();
-  }
-  void on_subscription_matched(fdds::DataReader*,
-                               const fdds::SubscriptionMatchedStatus& info) override {
-    status_.matched = static_cast<std::uint32_t>(info.current_count);
-  }
-  void on_requested_incompatible_qos(fdds::DataReader*,
-                                     const fdds::RequestedIncompatibleQosStatus& s) override {
-    status_.incompatible_qos = static_cast<std::uint64_t>(s.total_count);
-  }
-
- private:
-  fdds::Subscriber* subscriber_;
-  fdds::DataReader* reader_ = nullptr;
-  std::mutex callback_mutex_;
-  std::function<void()> callback_;
-  AtomicStatus status_;
+  EndpointStatus status() const override { return load_status(); }
 };
 
 class FastParticipant final : public ParticipantBackend, public fdds::DomainParticipantListener {
