@@ -3,7 +3,9 @@ cmake_minimum_required(VERSION 3.25)
 project(tofpilot VERSION 0.1.0 DESCRIPTION "ToF-based obstacle avoidance middleware for nano-drones"
         LANGUAGES C CXX)
 
-option(TOFPILOT_ONBOARD_ONLY "Build only onboard/ (cross builds: no host tools, no tests)" OFF)
+option(TOFPILOT_ONBOARD_ONLY
+       "Build only the drone-side code (onboard/, protocol/; cross builds: no host tools, no tests)"
+       OFF)
 option(TOFPILOT_BUILD_TESTING "Build unit and integration tests" ON)
 option(TOFPILOT_BUILD_BENCHMARKS "Build Google Benchmark targets" ON)
 option(TOFPILOT_WERROR "Treat warnings in tofpilot code as errors" OFF)
@@ -25,49 +27,44 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(TofpilotWarnings)
 include(TofpilotSanitizers)
+include(TofpilotLayout)
 
 # The datasets live beside the repository (GPL data, never copied in).
 set(TOFPILOT_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Directory holding datasets/matrix_tof and datasets/matrix_tof_golden")
 
-add_subdirectory(onboard)
-
 if(NOT TOFPILOT_ONBOARD_ONLY)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
   find_package(yaml-cpp REQUIRED)
-  add_subdirectory(idl)
-  add_subdirectory(onboard/service)
-  add_subdirectory(sim)
   if(TOFPILOT_BUILD_TESTING)
     enable_testing()
     find_package(GTest REQUIRED)
-    include(TofpilotAddGtest)
-    add_subdirectory(tests)
   endif()
   if(TOFPILOT_BUILD_BENCHMARKS)
     find_package(benchmark REQUIRED)
   endif()
-  add_subdirectory(onboard/apps)
-  add_subdirectory(idl/dds/apps)
-  add_subdirectory(sim/apps)
-  add_subdirectory(ground)
-  add_subdirectory(bridge)
-  add_subdirectory(onboard/port/cortex_m4/host)
-  add_subdirectory(tools/cli)
-  if(TOFPILOT_BUILD_TESTING)
-    add_subdirectory(onboard/test)
-    add_subdirectory(idl/test)
-    add_subdirectory(idl/dds/test)
-    add_subdirectory(sim/test)
-  endif()
-  if(TOFPILOT_BUILD_BENCHMARKS)
-    add_subdirectory(onboard/bench)
-  endif()
-  if(TOFPILOT_BUILD_FUZZERS)
-    add_subdirectory(onboard/fuzz)
-    add_subdirectory(sim/fuzz)
-    add_subdirectory(bridge/fuzz)
-    add_subdirectory(ground/fuzz)
-  endif()
+  include(TofpilotTesting)
 endif()
+
+# One folder per component; docs/architecture.md shows what may link what (tools/link_graph.txt,
+# checked by the test repo_link_graph).
+add_subdirectory(onboard)   # the avoidance core (drone and host)
+add_subdirectory(protocol)  # CRTP and the ToF framing (drone and host); Crazyflie TOC/log/param
+if(NOT TOFPILOT_ONBOARD_ONLY)
+  add_subdirectory(host)      # host plumbing of every command: signals, exit codes, processes
+  add_subdirectory(svg)       # the SVG writer of every plot
+  add_subdirectory(idl)       # the data model: messages, topics, the CDR codec
+  add_subdirectory(dds)       # the vendor-neutral DDS layer, `tofpilot topic`, `bench dds`
+  add_subdirectory(dataset)   # readers of the Matrix ToF flight dataset and its golden files
+  add_subdirectory(world)     # worlds: geometry, the world format, floor plans
+  add_subdirectory(avoid)     # the core as a multi-drone service; `tofpilot avoid`, `decide`
+  add_subdirectory(emulator)  # the firmware side of a Crazyflie at the CRTP level
+  add_subdirectory(sim)       # the simulator; `tofpilot sim`, `demo`, `bench loop`
+  add_subdirectory(bridge)    # Crazyflies on DDS; `tofpilot bridge`, `bench bridge`
+  add_subdirectory(ground)    # the ground station, recording and replay
+  add_subdirectory(cli)       # the `tofpilot` executable
+  add_subdirectory(tests)     # test support and cross-component tests
+  tofpilot_write_target_dirs()
+endif()
+tofpilot_write_drone_code_list()

@@ -1,5 +1,10 @@
 # SPDX-License-Identifier: Apache-2.0
-# tofpilot::ground — the ground station (monitor and commands); `tofpilot ground` in apps/.
+# The ground station ([docs/recording.md](../docs/recording.md) for the files).
+#   tofpilot::ground      GroundStation (every drone's latest state, link health, alerts,
+#                         commands confirmed by the drone's state), the MCAP writer and
+#                         recovering reader, Recorder and replay()
+#   tofpilot::ground_cli  `tofpilot ground monitor/takeoff/land/estop`, `tofpilot record /
+#                         replay / inspect / plot / import-dataset`, `tofpilot bench record`
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOFPILOT_ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(TOFPILOT_LZ4 REQUIRED IMPORTED_TARGET liblz4)
@@ -17,12 +22,20 @@ add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp apps/recording_co
             apps/dataset_import.cpp apps/avoid_replay.cpp apps/plot_command.cpp
             apps/bench_record.cpp)
 add_library(tofpilot::ground_cli ALIAS tofpilot_ground_cli)
-target_include_directories(tofpilot_ground_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
-target_link_libraries(tofpilot_ground_cli PUBLIC tofpilot::ground CLI11::CLI11 tofpilot::onboard_cli
-                      tofpilot::onboard_service tofpilot::sim tofpilot::sim_cli
-                      PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(tofpilot_ground_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/include)
+target_link_libraries(tofpilot_ground_cli PRIVATE tofpilot::ground tofpilot::avoid
+                      tofpilot::dataset tofpilot::world tofpilot::svg tofpilot::dds_options
+                      tofpilot::host CLI11::CLI11 nlohmann_json::nlohmann_json)
 tofpilot_warnings(tofpilot_ground_cli)
 
 if(TOFPILOT_BUILD_TESTING)
-  add_subdirectory(test)
+  # The ground station on every vendor pair (sockets).
+  tofpilot_add_test(SRC test/station_test.cpp
+                    LINKLIBS tofpilot::ground tofpilot::dds_testing tofpilot::testing
+                    LABELS dds NETNS)
+  tofpilot_add_test(SRC test/mcap_test.cpp LINKLIBS tofpilot::ground)
 endif()
+# Arbitrary bytes through the MCAP reader and every kept payload through the CDR codec (seeds:
+# tests/data/mcap_seeds/README.md, one of them from @mcap/core's writer).
+tofpilot_add_fuzzer(SRC fuzz/mcap_fuzzer.cpp LINKLIBS tofpilot::ground
+                    SEEDS tests/data/mcap_seeds MAX_LEN 16384)

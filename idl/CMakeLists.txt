@@ -41,13 +41,14 @@ endforeach()
 
 add_library(tofpilot_idl_fastdds STATIC ${fast_sources})
 add_library(tofpilot::idl_fastdds ALIAS tofpilot_idl_fastdds)
-target_include_directories(tofpilot_idl_fastdds PUBLIC ${CMAKE_BINARY_DIR}/generated/idl/fastdds)
+# SYSTEM: generated code is not ours to keep warning-free.
+target_include_directories(tofpilot_idl_fastdds SYSTEM PUBLIC ${CMAKE_BINARY_DIR}/generated/idl/fastdds)
 target_link_libraries(tofpilot_idl_fastdds PUBLIC fastrtps fastcdr)
 set_target_properties(tofpilot_idl_fastdds PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(tofpilot_idl_cyclone STATIC ${cyc_sources})
 add_library(tofpilot::idl_cyclone ALIAS tofpilot_idl_cyclone)
-target_include_directories(tofpilot_idl_cyclone PUBLIC ${CMAKE_BINARY_DIR}/generated/idl/cyclone)
+target_include_directories(tofpilot_idl_cyclone SYSTEM PUBLIC ${CMAKE_BINARY_DIR}/generated/idl/cyclone)
 target_link_libraries(tofpilot_idl_cyclone PUBLIC CycloneDDS::ddsc)
 set_target_properties(tofpilot_idl_cyclone PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -73,25 +74,7 @@ target_include_directories(tofpilot_idl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_compile_features(tofpilot_idl PUBLIC cxx_std_20)
 tofpilot_warnings(tofpilot_idl)
 
-# tofpilot::dds — the vendor-neutral DDS layer. Each backend is its own object library so
-# that the two generators' same-named headers never share an include path.
-add_library(tofpilot_dds_fastdds OBJECT dds/src/fastdds_backend.cpp)
-target_include_directories(tofpilot_dds_fastdds PRIVATE dds/include)
-target_link_libraries(tofpilot_dds_fastdds PRIVATE tofpilot::idl tofpilot::idl_fastdds)
-add_library(tofpilot_dds_cyclone OBJECT dds/src/cyclone_backend.cpp)
-target_include_directories(tofpilot_dds_cyclone PRIVATE dds/include)
-target_link_libraries(tofpilot_dds_cyclone PRIVATE tofpilot::idl tofpilot::idl_cyclone)
-foreach(t tofpilot_dds_fastdds tofpilot_dds_cyclone)
-  tofpilot_warnings(${t})
-  # Vendor headers are not ours to keep warning-free.
-  target_compile_options(${t} PRIVATE -Wno-conversion -Wno-sign-conversion -Wno-old-style-cast
-                         -Wno-shadow -Wno-pedantic)
-endforeach()
-
-add_library(tofpilot_dds STATIC dds/src/participant.cpp
-            $<TARGET_OBJECTS:tofpilot_dds_fastdds> $<TARGET_OBJECTS:tofpilot_dds_cyclone>)
-add_library(tofpilot::dds ALIAS tofpilot_dds)
-target_include_directories(tofpilot_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dds/include)
-target_link_libraries(tofpilot_dds PUBLIC tofpilot::idl
-                      PRIVATE tofpilot_idl_fastdds tofpilot_idl_cyclone)
-tofpilot_warnings(tofpilot_dds)
+if(TOFPILOT_BUILD_TESTING)
+  tofpilot_add_test(SRC test/idl_fields_test.cpp LINKLIBS tofpilot::idl)
+  tofpilot_add_test(SRC test/cdr_test.cpp LINKLIBS tofpilot::idl)
+endif()

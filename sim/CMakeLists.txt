@@ -1,21 +1,49 @@
 # SPDX-License-Identifier: Apache-2.0
-# tofpilot::sim: worlds, the drone model, VL53L5CX emulation and the lockstep engine.
+# The simulator ([docs/simulator.md](../docs/simulator.md)).
+#   tofpilot::sim            the drone model, VL53L5CX emulation, scene queries, the lockstep
+#                            engine and its Controller interface, the paper controller, sweep
+#                            plots; no DDS and no radio code
+#   tofpilot::sim_transport  the simulator's side of DDS (lockstep and paced) and of CRTP over
+#                            UDP (emulated Crazyflies)
+#   tofpilot::sim_cli        `tofpilot sim run/sweep/bench/worlds/serve`, `tofpilot demo`,
+#                            `tofpilot bench loop`
 add_library(tofpilot_sim STATIC
   src/drone_model.cpp
-  src/emulated_crazyflie.cpp
   src/engine.cpp
-  src/geometry.cpp
   src/paper_controller.cpp
+  src/plot.cpp
   src/runner.cpp
   src/scene.cpp
-  src/tof_emulator.cpp
-  src/world_loader.cpp
-  src/plot.cpp)
+  src/tof_emulator.cpp)
 add_library(tofpilot::sim ALIAS tofpilot_sim)
 target_include_directories(tofpilot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tofpilot_sim PUBLIC tofpilot::onboard tofpilot::onboard_service tofpilot::idl
-                     tofpilot::bridge
-                     PRIVATE yaml-cpp)
-target_compile_definitions(tofpilot_sim PRIVATE
-  TOFPILOT_SIM_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")
+target_link_libraries(tofpilot_sim PUBLIC tofpilot::onboard tofpilot::avoid tofpilot::idl
+                      tofpilot::world PRIVATE tofpilot::svg)
 tofpilot_warnings(tofpilot_sim)
+
+add_library(tofpilot_sim_transport STATIC
+  src/transport/crtp_udp.cpp
+  src/transport/dds_lockstep.cpp
+  src/transport/dds_paced.cpp)
+add_library(tofpilot::sim_transport ALIAS tofpilot_sim_transport)
+target_link_libraries(tofpilot_sim_transport PUBLIC tofpilot::sim tofpilot::dds tofpilot::emulator)
+tofpilot_warnings(tofpilot_sim_transport)
+
+add_library(tofpilot_sim_cli STATIC
+  apps/bench_command.cpp
+  apps/bench_loop.cpp
+  apps/demo_command.cpp
+  apps/sim_command.cpp)
+add_library(tofpilot::sim_cli ALIAS tofpilot_sim_cli)
+target_include_directories(tofpilot_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/include)
+target_link_libraries(tofpilot_sim_cli PRIVATE tofpilot::sim_transport tofpilot::dds_options
+                      tofpilot::host CLI11::CLI11 nlohmann_json::nlohmann_json)
+tofpilot_warnings(tofpilot_sim_cli)
+
+if(TOFPILOT_BUILD_TESTING)
+  add_subdirectory(test)
+endif()
+# World files through the loader and the engine: an accepted world must keep the loader's
+# promises, build a scene and fly one simulated second (seeds: the bundled worlds).
+tofpilot_add_fuzzer(SRC fuzz/world_fuzzer.cpp LINKLIBS tofpilot::sim
+                    SEEDS world/worlds MAX_LEN 16384)

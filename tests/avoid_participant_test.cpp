@@ -2,7 +2,7 @@
 // `tofpilot avoid` over DDS, against a peer that plays the drones and the ground: answers per
 // frame as the in-process service would, obeys the ground, filters drones; every vendor pair.
 // Runs inside tools/netns-run (loopback only).
-#include "avoid_participant.hpp"
+#include "tofpilot/avoid/avoid_participant.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -10,10 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include "dds_testing/vendor_pairs.hpp"
 #include "testing/eventually.hpp"
-#include "vendor_pairs.hpp"
 
-namespace tofpilot::onboard::cli {
+namespace tofpilot::avoid {
 namespace {
 
 using namespace std::chrono_literals;
@@ -118,10 +118,10 @@ class AvoidOverDds : public ::testing::TestWithParam<VendorPair> {
 
 TEST_P(AvoidOverDds, AnswersEveryFrameAsTheServiceWouldAndObeysTheGround) {
   start();
-  service::AvoidServiceConfig reference_config;
+  AvoidServiceConfig reference_config;
   reference_config.ack_every_frame = true;
-  service::AvoidService reference(reference_config);
-  service::AvoidOutput ref;
+  AvoidService reference(reference_config);
+  AvoidOutput ref;
   reference.on_state(flying(3, 0), &ref);
   ASSERT_TRUE(states_->write(flying(3, 0)));
   // Let the state land before the frames (they travel on different topics).
@@ -179,4 +179,4 @@ INSTANTIATE_TEST_SUITE_P(VendorPairs, AvoidOverDds, dds::testing::all_vendor_pai
                          dds::testing::vendor_pair_name);
 
 }  // namespace
-}  // namespace tofpilot::onboard::cli
+}  // namespace tofpilot::avoid

@@ -9,11 +9,10 @@
 
 #include <gtest/gtest.h>
 
-#include "avoid_participant.hpp"
-#include "dds_lockstep.hpp"
-
+#include "tofpilot/avoid/avoid_participant.hpp"
 #include "tofpilot/sim/runner.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/transport/dds_lockstep.hpp"
+#include "tofpilot/world/world.hpp"
 
 namespace tofpilot {
 namespace {
@@ -39,9 +38,9 @@ Flight in_process(const sim::World& world) {
 }
 
 Flight over_dds(const sim::World& world, dds::Vendor sim_vendor, dds::Vendor avoid_vendor,
-                sim::cli::DdsLockstepController::Counters* counters) {
+                sim::DdsLockstepController::Counters* counters) {
   const sim::RunOptions o = options_for(world);
-  onboard::cli::AvoidParticipantOptions ao;
+  avoid::AvoidParticipantOptions ao;
   ao.dds.vendor = avoid_vendor;
   ao.dds.name = "avoid";
   ao.service.params.max_vx_mps = static_cast<float>(o.vmax_mps.value_or(world.run.vmax_mps));
@@ -49,17 +48,17 @@ Flight over_dds(const sim::World& world, dds::Vendor sim_vendor, dds::Vendor avo
   ao.service.steering = world.run.steering;
   ao.service.flight_time_s = *o.duration_s;
   ao.service.ack_every_frame = true;
-  onboard::cli::AvoidParticipant avoid(ao, nullptr);
+  avoid::AvoidParticipant avoid(ao, nullptr);
   std::atomic<bool> stop{false};
   std::thread spinner([&] { avoid.run(stop); });
 
-  sim::cli::DdsLockstepOptions so;
+  sim::DdsLockstepOptions so;
   so.dds.vendor = sim_vendor;
   so.dds.name = "sim";
   so.takeoff_height_m = static_cast<float>(world.run.cruise_height_m);
   Flight f;
   {
-    sim::cli::DdsLockstepController link(so);
+    sim::DdsLockstepController link(so);
     EXPECT_TRUE(link.wait_for_peer(10s));
     sim::Simulation simulation(world, sim::make_sim_config(world, o), &link);
     simulation.run();
@@ -82,7 +81,7 @@ class SimOverDds : public ::testing::TestWithParam<Pair> {};
 TEST_P(SimOverDds, LockstepFlightMatchesTheInProcessFlight) {
   const sim::World world = sim::load_world("wall");
   const Flight local = in_process(world);
-  sim::cli::DdsLockstepController::Counters counters;
+  sim::DdsLockstepController::Counters counters;
   const Flight remote = over_dds(world, GetParam().sim, GetParam().avoid, &counters);
   ASSERT_EQ(remote.summaries.size(), 1u);
   const sim::FlightSummary& a = local.summaries[0];

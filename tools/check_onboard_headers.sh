@@ -1,18 +1,54 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
-# Fails if onboard/include or onboard/src includes a standard header that is not in
-# tools/onboard_allowed_headers.txt (the core must stay heap-, I/O- and exception-free).
+# Every file compiled for the drone may include only the standard headers listed in
+# tools/onboard_allowed_headers.txt (the drone-side code must stay heap-, I/O- and
+# exception-free). "Compiled for the drone" comes from the build: the sources of every target
+# marked tofpilot_drone_code() (build/drone_code.txt), and every project header they include as
+# the compiler resolves them (`-MM`, with each target's include directories and definitions).
+# Usage: tools/check_onboard_headers.sh <build>/drone_code.txt [c++ compiler]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+list="${1:?usage: tools/check_onboard_headers.sh <build>/drone_code.txt [c++ compiler]}"
+cxx="${2:-c++}"
+[ -r "$list" ] || { echo "check_onboard_headers: cannot read $list" >&2; exit 2; }
 allowed="$(grep -v '^#' "$root/tools/onboard_allowed_headers.txt" | grep -v '^$')"
-bad=0
-while IFS= read -r line; do
-  file="${line%%:*}"
-  header="$(sed -E 's/.*#include <([^>]+)>.*/\1/' <<<"$line")"
-  if ! grep -qxF "$header" <<<"$allowed"; then
-    echo "check_onboard_headers: $file includes <$header>, not in tools/onboard_allowed_headers.txt" >&2
-    bad=1
+
+declare -A files=() targets=()
+while IFS='|' read -r target src incs defs; do
+  [ -n "$target" ] || continue
+  targets[$target]=1
+  args=()
+  IFS=';' read -ra dirs <<<"$incs"
+  for d in "${dirs[@]}"; do [ -n "$d" ] && args+=("-I$d"); done
+  IFS=';' read -ra ds <<<"$defs"
+  for d in "${ds[@]}"; do [ -n "$d" ] && args+=("-D$d"); done
+  # -MM lists the source and the non-system headers it pulls in, transitively.
+  if ! deps="$("$cxx" -std=c++20 -MM -MG "${args[@]}" "$src")"; then
+    echo "check_onboard_headers: $cxx -MM failed on $src ($target)" >&2
+    exit 2
   fi
-done < <(grep -rnE '^\s*#\s*include\s*<' "$root/onboard/include" "$root/onboard/src" || true)
-if [ "$bad" -ne 0 ]; then exit 1; fi
-echo "check_onboard_headers: ok"
+  deps="${deps#*:}"
+  for f in ${deps//\\/}; do
+    f="$(realpath -m "$f")"
+    case "$f" in "$root"/*) files[$f]=1 ;; esac
+  done
+done <"$list"
+
+# The drone targets themselves must be there: an empty list would pass anything.
+for t in tofpilot_onboard tofpilot_protocol tofpilot_crazyflie_app_check; do
+  [ -n "${targets[$t]:-}" ] || { echo "check_onboard_headers: $list lacks $t" >&2; exit 2; }
+done
+
+bad=0
+for f in "${!files[@]}"; do
+  while IFS= read -r line; do
+    header="$(sed -E 's/.*#\s*include\s*<([^>]+)>.*/\1/' <<<"$line")"
+    if ! grep -qxF "$header" <<<"$allowed"; then
+      echo "check_onboard_headers: ${f#"$root"/}:${line%%:*} includes <$header>," \
+           "not in tools/onboard_allowed_headers.txt" >&2
+      bad=1
+    fi
+  done < <(grep -nE '^\s*#\s*include\s*<' "$f" || true)
+done
+[ "$bad" -eq 0 ] || exit 1
+echo "check_onboard_headers: ok (${#files[@]} files of ${#targets[@]} drone targets)"

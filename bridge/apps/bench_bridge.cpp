@@ -21,12 +21,11 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
-#include "commands.hpp"
-
+#include "tofpilot/bridge/commands.hpp"
 #include "tofpilot/bridge/crazyflie_client.hpp"
 #include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/dds/participant.hpp"
-#include "tofpilot/sim/emulated_crazyflie.hpp"
+#include "tofpilot/emulator/emulated_crazyflie.hpp"
 
 namespace tofpilot::bridge::cli {
 
@@ -76,7 +75,7 @@ idl::DepthFrame frame(std::uint32_t k) {
 /// `frames` ToF frames and recording when each one's last packet left.
 class FakeDrone {
  public:
-  FakeDrone() : drone_(1, sim::EmulatedCrazyflieConfig{}) {
+  FakeDrone() : drone_(1, emulator::EmulatedCrazyflieConfig{}) {
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -104,7 +103,7 @@ class FakeDrone {
                                      reinterpret_cast<sockaddr*>(&peer_), &len);
         if (n < 0) break;
         have_peer_ = true;
-        if (auto d = decode_crtp({buf.data(), static_cast<std::size_t>(n)}); d.packet) {
+        if (auto d = protocol::decode_crtp({buf.data(), static_cast<std::size_t>(n)}); d.packet) {
           drone_.on_packet(*d.packet, static_cast<std::uint64_t>(now_ns()), &ignored);
         }
       }
@@ -127,9 +126,9 @@ class FakeDrone {
 
  private:
   void flush() {
-    for (const CrtpPacket& p : drone_.outbox()) {
-      std::array<std::uint8_t, 1 + kCrtpMaxPayload> wire{};
-      const std::size_t n = encode_crtp(p, wire);
+    for (const protocol::CrtpPacket& p : drone_.outbox()) {
+      std::array<std::uint8_t, 1 + protocol::kCrtpMaxPayload> wire{};
+      const std::size_t n = protocol::encode_crtp(p, wire);
       if (have_peer_) {
         ::sendto(fd_, wire.data(), n, 0, reinterpret_cast<const sockaddr*>(&peer_), sizeof peer_);
       }
@@ -137,7 +136,7 @@ class FakeDrone {
     drone_.outbox().clear();
   }
 
-  sim::EmulatedCrazyflie drone_;
+  emulator::EmulatedCrazyflie drone_;
   int fd_ = -1;
   std::uint16_t port_ = 0;
   sockaddr_in peer_{};
@@ -197,7 +196,7 @@ int run_bench_bridge(const BenchArgs& a) {
     std::uint32_t seq = 0;
     while (Clock::now() < end && got < a.frames) {
       client.poll(std::chrono::milliseconds(2));
-      for (const TofFrameData& f : client.take_frames()) {
+      for (const protocol::TofFrameData& f : client.take_frames()) {
         idl::DepthFrame d{};
         d.drone_id = 1;
         d.resolution = f.resolution;

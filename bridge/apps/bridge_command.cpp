@@ -10,22 +10,22 @@
 #include <mutex>
 #include <thread>
 
-#include "commands.hpp"
-
+#include "tofpilot/bridge/commands.hpp"
 #include "tofpilot/bridge/crazyradio.hpp"
 #include "tofpilot/bridge/drone_bridge.hpp"
 #include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/dds/participant.hpp"
+#include "tofpilot/host/exit_codes.hpp"
+#include "tofpilot/host/signals.hpp"
 
 namespace tofpilot::bridge::cli {
 
 namespace {
 
-constexpr int kExitRuntime = 1;
-constexpr int kExitUsage = 2;
+using host::kExitRuntime;
+using host::kExitUsage;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_bridge_signal(int) { g_stop = true; }
+std::atomic<bool>& g_stop = host::stop_flag();  // SIGINT, SIGTERM
 
 struct BridgeArgs {
   std::string config;
@@ -42,9 +42,7 @@ int run_bridge(const BridgeArgs& a) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitUsage;
   }
-  g_stop = false;
-  std::signal(SIGINT, on_bridge_signal);
-  std::signal(SIGTERM, on_bridge_signal);
+  host::catch_stop_signals();
   TocCache cache(a.toc_cache.empty() ? TocCache::default_dir()
                                      : std::filesystem::path(a.toc_cache));
 

@@ -19,11 +19,11 @@ namespace {
 
 class FuzzLink final : public Link {
  public:
-  std::deque<CrtpPacket> rx;
-  void send(const CrtpPacket&) override {}
-  std::optional<CrtpPacket> receive(std::chrono::milliseconds) override {
+  std::deque<protocol::CrtpPacket> rx;
+  void send(const protocol::CrtpPacket&) override {}
+  std::optional<protocol::CrtpPacket> receive(std::chrono::milliseconds) override {
     if (rx.empty()) return std::nullopt;
-    CrtpPacket p = rx.front();
+    protocol::CrtpPacket p = rx.front();
     rx.pop_front();
     return p;
   }
@@ -45,24 +45,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (at < size) {
     const std::size_t len = data[at++] % 33;
     const std::size_t n = len < size - at ? len : size - at;
-    const CrtpDecoded d = decode_crtp(std::span<const std::uint8_t>(data + at, n));
+    const protocol::CrtpDecoded d =
+        protocol::decode_crtp(std::span<const std::uint8_t>(data + at, n));
     at += n;
     if (!d.packet) continue;
-    const CrtpPacket& p = *d.packet;
-    for (CrtpPort port : {CrtpPort::kLog, CrtpPort::kParam}) {
-      (void)parse_toc_info(p, port);
-      if (auto item = parse_toc_item(p, port)) {
-        if (item->group.size() + item->name.size() > kCrtpMaxPayload) std::abort();
+    const protocol::CrtpPacket& p = *d.packet;
+    for (protocol::CrtpPort port : {protocol::CrtpPort::kLog, protocol::CrtpPort::kParam}) {
+      (void)protocol::parse_toc_info(p, port);
+      if (auto item = protocol::parse_toc_item(p, port)) {
+        if (item->group.size() + item->name.size() > protocol::kCrtpMaxPayload) std::abort();
       }
     }
-    (void)parse_log_control_reply(p);
-    if (auto ld = parse_log_data(p)) {
-      if (ld->values.size() > kCrtpMaxPayload - 4) std::abort();
-      for (std::uint8_t t = 0; t < 16; ++t) (void)read_log_value(ld->values, 0, t);
+    (void)protocol::parse_log_control_reply(p);
+    if (auto ld = protocol::parse_log_data(p)) {
+      if (ld->values.size() > protocol::kCrtpMaxPayload - 4) std::abort();
+      for (std::uint8_t t = 0; t < 16; ++t) (void)protocol::read_log_value(ld->values, 0, t);
     }
     for (std::uint8_t t = 0; t < 16; ++t) {
-      (void)parse_param_read_reply(p, t);
-      (void)parse_param_write_reply(p, t);
+      (void)protocol::parse_param_read_reply(p, t);
+      (void)protocol::parse_param_write_reply(p, t);
     }
     link.rx.push_back(p);
   }
@@ -77,7 +78,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // non-finite float, which the bridge's DDS validation then drops (never a crash here).
     (void)t;
   }
-  for (const TofFrameData& f : client.take_frames()) {
+  for (const protocol::TofFrameData& f : client.take_frames()) {
     if (f.resolution != 4 && f.resolution != 8) std::abort();
   }
   return 0;

@@ -23,10 +23,10 @@ std::int64_t steady_ns() {
 
 const char* errno_name(std::uint8_t e) {
   switch (e) {
-    case kErrNoEnt: return "ENOENT";
-    case kErrExist: return "EEXIST";
-    case kErrNoMem: return "ENOMEM";
-    case kErr2Big: return "E2BIG";
+    case protocol::kErrNoEnt: return "ENOENT";
+    case protocol::kErrExist: return "EEXIST";
+    case protocol::kErrNoMem: return "ENOMEM";
+    case protocol::kErr2Big: return "E2BIG";
     default: return "error";
   }
 }
@@ -49,13 +49,14 @@ std::filesystem::path TocCache::file(std::uint8_t port, std::uint32_t crc) const
   return dir_ / name;
 }
 
-std::optional<Toc> TocCache::load(std::uint8_t port, std::uint32_t crc, std::uint16_t count) {
+std::optional<protocol::Toc> TocCache::load(std::uint8_t port, std::uint32_t crc,
+                                            std::uint16_t count) {
   const auto path = file(port, crc);
   std::ifstream in(path);
   if (!in) return std::nullopt;
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    Toc toc;
+    protocol::Toc toc;
     toc.port = j.at("port").get<std::uint8_t>();
     toc.crc = j.at("crc").get<std::uint32_t>();
     for (const auto& i : j.at("items")) {
@@ -75,12 +76,12 @@ std::optional<Toc> TocCache::load(std::uint8_t port, std::uint32_t crc, std::uin
   }
 }
 
-void TocCache::store(const Toc& toc) {
+void TocCache::store(const protocol::Toc& toc) {
   nlohmann::json j;
   j["port"] = toc.port;
   j["crc"] = toc.crc;
   j["items"] = nlohmann::json::array();
-  for (const TocItem& i : toc.items) {
+  for (const protocol::TocItem& i : toc.items) {
     j["items"].push_back({{"id", i.id}, {"type", i.type}, {"group", i.group}, {"name", i.name}});
   }
   std::error_code ec;
@@ -100,8 +101,9 @@ void TocCache::store(const Toc& toc) {
 
 CrazyflieClient::CrazyflieClient(Link& link, Options options) : link_(link), options_(options) {}
 
-std::optional<CrtpPacket> CrazyflieClient::request(
-    const CrtpPacket& req, const std::function<bool(const CrtpPacket&)>& match) {
+std::optional<protocol::CrtpPacket> CrazyflieClient::request(
+    const protocol::CrtpPacket& req,
+    const std::function<bool(const protocol::CrtpPacket&)>& match) {
   for (int attempt = 0; attempt < options_.request_tries; ++attempt) {
     link_.send(req);
     const auto end = Clock::now() + options_.request_timeout;
@@ -125,19 +127,19 @@ std::optional<CrtpPacket> CrazyflieClient::request(
   return std::nullopt;
 }
 
-void CrazyflieClient::dispatch(const CrtpPacket& p) {
-  const auto port = static_cast<CrtpPort>(p.port);
-  if (port == CrtpPort::kLog && p.channel == 2) {
+void CrazyflieClient::dispatch(const protocol::CrtpPacket& p) {
+  const auto port = static_cast<protocol::CrtpPort>(p.port);
+  if (port == protocol::CrtpPort::kLog && p.channel == 2) {
     on_log_data(p);
-  } else if (port == CrtpPort::kPlatform && p.channel == kAppChannel) {
+  } else if (port == protocol::CrtpPort::kPlatform && p.channel == protocol::kAppChannel) {
     if (auto f = tof_.push(p)) frames_.push_back(*f);
-  } else if (port == CrtpPort::kConsole) {
+  } else if (port == protocol::CrtpPort::kConsole) {
     counters_.console_bytes += p.size;
-  } else if (port == CrtpPort::kHighLevel && p.channel == 0 && p.size >= 4) {
+  } else if (port == protocol::CrtpPort::kHighLevel && p.channel == 0 && p.size >= 4) {
     // The high-level commander's answer to a take-off or land: byte 3 is the errno.
     if (p.payload[3] != 0) ++counters_.hl_refused;
-  } else if (port == CrtpPort::kLink && p.channel == 0 && p.size == 4) {
-    const std::uint32_t tag = *read_le<std::uint32_t>(p.data(), 0);
+  } else if (port == protocol::CrtpPort::kLink && p.channel == 0 && p.size == 4) {
+    const std::uint32_t tag = *protocol::read_le<std::uint32_t>(p.data(), 0);
     const auto it =
         std::find_if(echoes_.begin(), echoes_.end(), [&](const auto& e) { return e.first == tag; });
     if (it == echoes_.end()) {
@@ -152,17 +154,18 @@ void CrazyflieClient::dispatch(const CrtpPacket& p) {
   }
 }
 
-bool CrazyflieClient::fetch_toc(CrtpPort port, Toc* out) {
-  const char* what = port == CrtpPort::kLog ? "log" : "param";
+bool CrazyflieClient::fetch_toc(protocol::CrtpPort port, protocol::Toc* out) {
+  const char* what = port == protocol::CrtpPort::kLog ? "log" : "param";
   for (int round = 0; round < 3; ++round) {
-    const auto info_packet = request(toc_info_request(port), [&](const CrtpPacket& p) {
-      return parse_toc_info(p, port).has_value();
-    });
+    const auto info_packet =
+        request(protocol::toc_info_request(port), [&](const protocol::CrtpPacket& p) {
+          return protocol::parse_toc_info(p, port).has_value();
+        });
     if (!info_packet) {
       error_ = std::string("no answer to the ") + what + " TOC info request";
       return false;
     }
-    const TocInfo info = *parse_toc_info(*info_packet, port);
+    const protocol::TocInfo info = *protocol::parse_toc_info(*info_packet, port);
     if (options_.cache != nullptr) {
       const std::uint64_t corrupt_before = options_.cache->corrupt();
       if (auto cached =
@@ -173,19 +176,20 @@ bool CrazyflieClient::fetch_toc(CrtpPort port, Toc* out) {
       }
       counters_.toc_crc_mismatches += options_.cache->corrupt() - corrupt_before;
     }
-    Toc toc;
+    protocol::Toc toc;
     toc.port = static_cast<std::uint8_t>(port);
     toc.crc = info.crc;
     for (std::uint16_t id = 0; id < info.count; ++id) {
-      const auto item_packet = request(toc_item_request(port, id), [&](const CrtpPacket& p) {
-        return toc_item_reply_id(p, port) == id;
-      });
+      const auto item_packet =
+          request(protocol::toc_item_request(port, id), [&](const protocol::CrtpPacket& p) {
+            return protocol::toc_item_reply_id(p, port) == id;
+          });
       if (!item_packet) {
         error_ = std::string("no answer for ") + what + " TOC item " + std::to_string(id) + " of " +
                  std::to_string(info.count);
         return false;
       }
-      auto item = parse_toc_item(*item_packet, port);
+      auto item = protocol::parse_toc_item(*item_packet, port);
       if (!item) {
         error_ = std::string("malformed ") + what + " TOC item " + std::to_string(id);
         return false;
@@ -193,10 +197,11 @@ bool CrazyflieClient::fetch_toc(CrtpPort port, Toc* out) {
       toc.items.push_back(std::move(*item));
     }
     // The TOC must not have changed meanwhile (another firmware booted under us).
-    const auto again = request(toc_info_request(port), [&](const CrtpPacket& p) {
-      return parse_toc_info(p, port).has_value();
-    });
-    if (again && parse_toc_info(*again, port)->crc == info.crc) {
+    const auto again =
+        request(protocol::toc_info_request(port), [&](const protocol::CrtpPacket& p) {
+          return protocol::parse_toc_info(p, port).has_value();
+        });
+    if (again && protocol::parse_toc_info(*again, port)->crc == info.crc) {
       ++counters_.toc_downloads;
       if (options_.cache != nullptr) options_.cache->store(toc);
       *out = std::move(toc);
@@ -209,9 +214,9 @@ bool CrazyflieClient::fetch_toc(CrtpPort port, Toc* out) {
 }
 
 bool CrazyflieClient::setup_log_blocks() {
-  const auto reset = request(log_reset(), [](const CrtpPacket& p) {
-    const auto r = parse_log_control_reply(p);
-    return r && r->command == kLogReset;
+  const auto reset = request(protocol::log_reset(), [](const protocol::CrtpPacket& p) {
+    const auto r = protocol::parse_log_control_reply(p);
+    return r && r->command == protocol::kLogReset;
   });
   if (!reset) {
     error_ = "no answer to the log reset";
@@ -238,9 +243,9 @@ bool CrazyflieClient::setup_log_blocks() {
     const std::uint8_t id = block_id;  // (clang 14 lambdas cannot capture a structured binding)
     Block b;
     b.id = id;
-    std::vector<LogOp> ops;
+    std::vector<protocol::LogOp> ops;
     for (const Want& w : wants) {
-      const TocItem* item = log_toc_.find(w.name);
+      const protocol::TocItem* item = log_toc_.find(w.name);
       if (item == nullptr) {
         error_ = std::string("log variable ") + w.name + " is not in the drone's TOC";
         return false;
@@ -249,25 +254,27 @@ bool CrazyflieClient::setup_log_blocks() {
       b.targets.push_back(w.target);
       ops.push_back({item->id, w.type});
     }
-    const auto create = log_create_block(id, ops);
+    const auto create = protocol::log_create_block(id, ops);
     if (!create) {
       error_ = "log block " + std::to_string(id) + " does not fit 26 bytes";
       return false;
     }
-    auto control = [&](const CrtpPacket& req, std::uint8_t cmd) {
-      return request(req, [&](const CrtpPacket& p) {
-        const auto r = parse_log_control_reply(p);
+    auto control = [&](const protocol::CrtpPacket& req, std::uint8_t cmd) {
+      return request(req, [&](const protocol::CrtpPacket& p) {
+        const auto r = protocol::parse_log_control_reply(p);
         return r && r->command == cmd && r->block_id == id;
       });
     };
-    const auto created = control(*create, kLogCreateBlockV2);
-    if (!created || parse_log_control_reply(*created)->error != 0) {
-      error_ = "log block " + std::to_string(id) + " not created: " +
-               (created ? errno_name(parse_log_control_reply(*created)->error) : "no answer");
+    const auto created = control(*create, protocol::kLogCreateBlockV2);
+    if (!created || protocol::parse_log_control_reply(*created)->error != 0) {
+      error_ =
+          "log block " + std::to_string(id) + " not created: " +
+          (created ? errno_name(protocol::parse_log_control_reply(*created)->error) : "no answer");
       return false;
     }
-    const auto started = control(log_start_block(id, options_.state_period_ms), kLogStartBlockV2);
-    if (!started || parse_log_control_reply(*started)->error != 0) {
+    const auto started = control(protocol::log_start_block(id, options_.state_period_ms),
+                                 protocol::kLogStartBlockV2);
+    if (!started || protocol::parse_log_control_reply(*started)->error != 0) {
       error_ = "log block " + std::to_string(id) + " not started";
       return false;
     }
@@ -279,16 +286,17 @@ bool CrazyflieClient::setup_log_blocks() {
 bool CrazyflieClient::connect() {
   connected_ = false;
   error_.clear();
-  const auto version = request(protocol_version_request(), [](const CrtpPacket& p) {
-    return parse_protocol_version(p).has_value();
-  });
+  const auto version =
+      request(protocol::protocol_version_request(), [](const protocol::CrtpPacket& p) {
+        return protocol::parse_protocol_version(p).has_value();
+      });
   if (!version) {
     error_ = "no answer to the protocol version query (drone off, out of range, or wrong URI?)";
     return false;
   }
-  protocol_.version = *parse_protocol_version(*version);
-  if (!fetch_toc(CrtpPort::kLog, &log_toc_) || !fetch_toc(CrtpPort::kParam, &param_toc_) ||
-      !setup_log_blocks()) {
+  protocol_.version = *protocol::parse_protocol_version(*version);
+  if (!fetch_toc(protocol::CrtpPort::kLog, &log_toc_) ||
+      !fetch_toc(protocol::CrtpPort::kParam, &param_toc_) || !setup_log_blocks()) {
     return false;
   }
   stamps_.reset();
@@ -297,8 +305,8 @@ bool CrazyflieClient::connect() {
   return true;
 }
 
-void CrazyflieClient::on_log_data(const CrtpPacket& p) {
-  const auto d = parse_log_data(p);
+void CrazyflieClient::on_log_data(const protocol::CrtpPacket& p) {
+  const auto d = protocol::parse_log_data(p);
   if (!d) {
     ++counters_.bad_log_data;
     return;
@@ -315,13 +323,13 @@ void CrazyflieClient::on_log_data(const CrtpPacket& p) {
   std::array<double, 16> values{};
   std::size_t offset = 0;
   for (std::size_t i = 0; i < block->vars.size(); ++i) {
-    const auto v = read_log_value(d->values, offset, block->vars[i].second);
+    const auto v = protocol::read_log_value(d->values, offset, block->vars[i].second);
     if (!v) {
       ++counters_.bad_log_data;
       return;
     }
     values[i] = *v;
-    offset += log_type_size(block->vars[i].second);
+    offset += protocol::log_type_size(block->vars[i].second);
   }
   for (std::size_t i = 0; i < block->vars.size(); ++i) {
     *block->targets[i] = static_cast<float>(values[i]);
@@ -366,24 +374,24 @@ std::optional<CrazyflieTelemetry> CrazyflieClient::take_telemetry() {
   return t;
 }
 
-std::vector<TofFrameData> CrazyflieClient::take_frames() {
-  std::vector<TofFrameData> out;
+std::vector<protocol::TofFrameData> CrazyflieClient::take_frames() {
+  std::vector<protocol::TofFrameData> out;
   out.swap(frames_);
   return out;
 }
 
 void CrazyflieClient::hover(float vx_mps, float vy_mps, float yaw_rate_dps, float z_m) {
-  link_.send(hover_setpoint(vx_mps, vy_mps, yaw_rate_dps, z_m, protocol_));
+  link_.send(protocol::hover_setpoint(vx_mps, vy_mps, yaw_rate_dps, z_m, protocol_));
 }
-void CrazyflieClient::stop() { link_.send(stop_setpoint()); }
-void CrazyflieClient::notify_setpoint_stop() { link_.send(bridge::notify_setpoint_stop()); }
+void CrazyflieClient::stop() { link_.send(protocol::stop_setpoint()); }
+void CrazyflieClient::notify_setpoint_stop() { link_.send(protocol::notify_setpoint_stop()); }
 void CrazyflieClient::take_off(float height_m, float duration_s) {
-  link_.send(high_level_takeoff(height_m, duration_s));
+  link_.send(protocol::high_level_takeoff(height_m, duration_s));
 }
 void CrazyflieClient::land(float height_m, float duration_s) {
-  link_.send(high_level_land(height_m, duration_s));
+  link_.send(protocol::high_level_land(height_m, duration_s));
 }
-void CrazyflieClient::emergency_stop() { link_.send(bridge::emergency_stop(protocol_)); }
+void CrazyflieClient::emergency_stop() { link_.send(protocol::emergency_stop(protocol_)); }
 
 void CrazyflieClient::send_echo() {
   const std::uint32_t tag = ++echo_tag_;
@@ -392,7 +400,7 @@ void CrazyflieClient::send_echo() {
       static_cast<std::uint8_t>(tag >> 16), static_cast<std::uint8_t>(tag >> 24)};
   if (echoes_.size() >= 16) echoes_.erase(echoes_.begin());  // lost ones: never answered
   echoes_.emplace_back(tag, Clock::now());
-  link_.send(*make_packet(CrtpPort::kLink, 0, body));
+  link_.send(*protocol::make_packet(protocol::CrtpPort::kLink, 0, body));
 }
 
 std::vector<double> CrazyflieClient::take_round_trips_ms() {
@@ -402,21 +410,21 @@ std::vector<double> CrazyflieClient::take_round_trips_ms() {
 }
 
 std::optional<double> CrazyflieClient::get_param(std::string_view name) {
-  const TocItem* item = param_toc_.find(name);
+  const protocol::TocItem* item = param_toc_.find(name);
   if (item == nullptr) {
     error_ = "unknown parameter '" + std::string(name) + "'";
     return std::nullopt;
   }
   const std::uint16_t id = item->id;
-  const auto r = request(param_read_request(id), [&](const CrtpPacket& p) {
-    const auto reply = parse_param_read_reply(p, std::nullopt);
+  const auto r = request(protocol::param_read_request(id), [&](const protocol::CrtpPacket& p) {
+    const auto reply = protocol::parse_param_read_reply(p, std::nullopt);
     return reply && reply->id == id;
   });
   if (!r) {
     error_ = "no answer reading parameter '" + std::string(name) + "'";
     return std::nullopt;
   }
-  const auto reply = parse_param_read_reply(*r, item->type);
+  const auto reply = protocol::parse_param_read_reply(*r, item->type);
   if (reply->error != 0 || !reply->value) {
     error_ = "parameter '" + std::string(name) + "' could not be read (error " +
              std::to_string(reply->error) + ")";
@@ -426,31 +434,31 @@ std::optional<double> CrazyflieClient::get_param(std::string_view name) {
 }
 
 bool CrazyflieClient::set_param(std::string_view name, double value) {
-  const TocItem* item = param_toc_.find(name);
+  const protocol::TocItem* item = param_toc_.find(name);
   if (item == nullptr) {
     error_ = "unknown parameter '" + std::string(name) + "'";
     return false;
   }
-  if ((item->type & kParamReadOnly) != 0) {
+  if ((item->type & protocol::kParamReadOnly) != 0) {
     // The firmware would not even answer (crtp.md §10).
     error_ = "parameter '" + std::string(name) + "' is read-only";
     return false;
   }
-  const auto req = param_write_request(item->id, item->type, value);
+  const auto req = protocol::param_write_request(item->id, item->type, value);
   if (!req) {
     error_ = "parameter '" + std::string(name) + "' has a type this bridge cannot write";
     return false;
   }
   const std::uint16_t id = item->id;
-  const auto r = request(*req, [&](const CrtpPacket& p) {
-    const auto reply = parse_param_write_reply(p, item->type);
+  const auto r = request(*req, [&](const protocol::CrtpPacket& p) {
+    const auto reply = protocol::parse_param_write_reply(p, item->type);
     return reply && reply->id == id;
   });
   if (!r) {
     error_ = "no answer writing parameter '" + std::string(name) + "'";
     return false;
   }
-  const auto reply = parse_param_write_reply(*r, item->type);
+  const auto reply = protocol::parse_param_write_reply(*r, item->type);
   if (!reply->value) {
     error_ = "parameter '" + std::string(name) + "' refused (error " +
              std::to_string(reply->error) + ")";

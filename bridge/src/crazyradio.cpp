@@ -129,7 +129,7 @@ void RadioLink::take_ack_locked(const RadioAck& ack) {
     }
     down_bit_ = !down_bit_;
   }
-  const CrtpDecoded d = decode_crtp({ack.payload.data(), ack.size});
+  const protocol::CrtpDecoded d = protocol::decode_crtp({ack.payload.data(), ack.size});
   if (!d.packet) {
     ++counters_.bad_packets;
   } else if (d.packet->is_null()) {
@@ -144,7 +144,7 @@ void RadioLink::take_ack_locked(const RadioAck& ack) {
 
 bool RadioLink::exchange_locked(std::span<const std::uint8_t> wire_in, bool is_null) {
   if (uri_.safelink && !safelink_active()) try_safelink_locked();
-  std::array<std::uint8_t, 1 + kCrtpMaxPayload> wire{};
+  std::array<std::uint8_t, 1 + protocol::kCrtpMaxPayload> wire{};
   std::copy(wire_in.begin(), wire_in.end(), wire.begin());
   const int attempts = 1 + (safelink_active() && !is_null ? options_.resend_unacked : 0);
   for (int i = 0; i < attempts; ++i) {
@@ -181,20 +181,20 @@ bool RadioLink::exchange_locked(std::span<const std::uint8_t> wire_in, bool is_n
   return false;
 }
 
-void RadioLink::send(const CrtpPacket& packet) {
-  std::array<std::uint8_t, 1 + kCrtpMaxPayload> wire{};
-  CrtpPacket p = packet;
+void RadioLink::send(const protocol::CrtpPacket& packet) {
+  std::array<std::uint8_t, 1 + protocol::kCrtpMaxPayload> wire{};
+  protocol::CrtpPacket p = packet;
   p.link_bits = 0;
-  const std::size_t n = encode_crtp(p, wire);
+  const std::size_t n = protocol::encode_crtp(p, wire);
   std::lock_guard<std::mutex> lock(radio_->mutex());
   exchange_locked({wire.data(), n}, false);
 }
 
-std::optional<CrtpPacket> RadioLink::receive(std::chrono::milliseconds timeout) {
+std::optional<protocol::CrtpPacket> RadioLink::receive(std::chrono::milliseconds timeout) {
   const auto end = Clock::now() + timeout;
   for (;;) {
     if (!rx_.empty()) {
-      CrtpPacket p = rx_.front();
+      protocol::CrtpPacket p = rx_.front();
       rx_.pop_front();
       return p;
     }

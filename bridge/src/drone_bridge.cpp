@@ -214,7 +214,7 @@ void DroneBridge::publish_telemetry(const CrazyflieTelemetry& t) {
   out_.state(s);
 }
 
-void DroneBridge::publish_frame(const TofFrameData& f) {
+void DroneBridge::publish_frame(const protocol::TofFrameData& f) {
   if (!out_.depth) return;
   idl::DepthFrame d{};
   d.drone_id = entry_.id;
@@ -300,7 +300,7 @@ void DroneBridge::run(const std::atomic<bool>& stop) {
                    std::chrono::duration_cast<Clock::duration>(std::chrono::milliseconds(20)));
     client_.poll(std::chrono::duration_cast<std::chrono::milliseconds>(wait));
     if (auto t = client_.take_telemetry()) publish_telemetry(*t);
-    for (const TofFrameData& f : client_.take_frames()) publish_frame(f);
+    for (const protocol::TofFrameData& f : client_.take_frames()) publish_frame(f);
     now = Clock::now();
     const auto heard = link_->last_heard();
     const double silent_s = heard ? std::chrono::duration<double>(now - *heard).count() : 1e9;
@@ -333,7 +333,7 @@ void DroneBridge::run(const std::atomic<bool>& stop) {
     // Not flying it: keep the link alive anyway, or the drone's link watchdog deletes the log
     // blocks after 1 s (crtp.md §7). A null packet; a radio link's polling does the same.
     if (!streaming_ && now - last_keepalive_ >= std::chrono::milliseconds(100)) {
-      CrtpPacket null;
+      protocol::CrtpPacket null;
       null.port = 15;
       null.channel = 3;
       link_->send(null);

@@ -41,9 +41,9 @@ class UdpLink final : public Link {
   UdpLink(const UdpLink&) = delete;
   UdpLink& operator=(const UdpLink&) = delete;
 
-  void send(const CrtpPacket& packet) override {
-    std::array<std::uint8_t, 1 + kCrtpMaxPayload> wire{};
-    const std::size_t n = encode_crtp(packet, wire);
+  void send(const protocol::CrtpPacket& packet) override {
+    std::array<std::uint8_t, 1 + protocol::kCrtpMaxPayload> wire{};
+    const std::size_t n = protocol::encode_crtp(packet, wire);
     if (::send(fd_, wire.data(), n, MSG_NOSIGNAL) != static_cast<ssize_t>(n)) {
       ++counters_.send_errors;  // e.g. ECONNREFUSED: nobody listens there (yet)
       return;
@@ -51,7 +51,7 @@ class UdpLink final : public Link {
     ++counters_.packets_sent;
   }
 
-  std::optional<CrtpPacket> receive(std::chrono::milliseconds timeout) override {
+  std::optional<protocol::CrtpPacket> receive(std::chrono::milliseconds timeout) override {
     const auto end = Clock::now() + timeout;
     for (;;) {
       std::array<std::uint8_t, 64> buf{};
@@ -60,7 +60,8 @@ class UdpLink final : public Link {
         last_heard_ = Clock::now();
         const auto size = static_cast<std::size_t>(got);
         // MSG_TRUNC reports the datagram's real length: an oversized one is not cut to fit.
-        const CrtpDecoded d = decode_crtp({buf.data(), std::min(size, buf.size())});
+        const protocol::CrtpDecoded d =
+            protocol::decode_crtp({buf.data(), std::min(size, buf.size())});
         if (size > buf.size() || !d.packet) {
           ++counters_.bad_packets;
         } else if (d.packet->is_null()) {

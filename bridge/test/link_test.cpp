@@ -118,18 +118,18 @@ class FakeDroneSocket {
 TEST(UdpLink, OneDatagramPerPacketBothWays) {
   FakeDroneSocket drone;
   auto link = open_link("udp://127.0.0.1:" + std::to_string(drone.port()), nullptr);
-  link->send(hover_setpoint(0.2f, 0.0f, 30.0f, 0.5f, FirmwareProtocol{12}));
+  link->send(protocol::hover_setpoint(0.2f, 0.0f, 30.0f, 0.5f, protocol::FirmwareProtocol{12}));
   const auto got = drone.receive();
   const std::vector<std::uint8_t> expected{0x70, 0x0a, 0xcd, 0xcc, 0x4c, 0x3e, 0x00, 0x00, 0x00,
                                            0x00, 0x00, 0x00, 0xf0, 0x41, 0x00, 0x00, 0x00, 0x3f};
   EXPECT_EQ(got, expected);
-  drone.reply({0xF3});                               // a null packet: dropped
-  drone.reply({});                                   // empty: bad
-  drone.reply(std::vector<std::uint8_t>(40, 0x50));  // oversized: bad, not cropped
-  drone.reply({crtp_header(13, 1), 0, 12});          // protocol version 12
+  drone.reply({0xF3});                                 // a null packet: dropped
+  drone.reply({});                                     // empty: bad
+  drone.reply(std::vector<std::uint8_t>(40, 0x50));    // oversized: bad, not cropped
+  drone.reply({protocol::crtp_header(13, 1), 0, 12});  // protocol version 12
   const auto p = link->receive(1000ms);
   ASSERT_TRUE(p);
-  EXPECT_EQ(parse_protocol_version(*p), 12);
+  EXPECT_EQ(protocol::parse_protocol_version(*p), 12);
   EXPECT_EQ(link->counters().null_received, 1u);
   EXPECT_EQ(link->counters().bad_packets, 2u);
   EXPECT_EQ(link->counters().packets_sent, 1u);
@@ -144,9 +144,9 @@ TEST(UdpLink, NobodyListeningIsCountedNotFatal) {
     port = gone.port();
   }
   auto link = open_link("udp://127.0.0.1:" + std::to_string(port), nullptr);
-  link->send(protocol_version_request());
+  link->send(protocol::protocol_version_request());
   EXPECT_FALSE(link->receive(50ms));
-  link->send(protocol_version_request());
+  link->send(protocol::protocol_version_request());
   const LinkCounters c = link->counters();
   EXPECT_GT(c.send_errors, 0u) << "the bounced datagram (ECONNREFUSED) is counted";
   EXPECT_FALSE(link->last_heard());

@@ -26,12 +26,12 @@ LinkUri uri(std::string_view text) {
   return *p.uri;
 }
 
-CrtpPacket numbered(std::uint8_t n) {
+protocol::CrtpPacket numbered(std::uint8_t n) {
   const std::array<std::uint8_t, 2> body{n, static_cast<std::uint8_t>(~n)};
-  return *make_packet(CrtpPort::kLog, 1, body);
+  return *protocol::make_packet(protocol::CrtpPort::kLog, 1, body);
 }
 
-Bytes downlink_packet(std::uint8_t n) { return {crtp_header(5, 2), n, 0xAB}; }
+Bytes downlink_packet(std::uint8_t n) { return {protocol::crtp_header(5, 2), n, 0xAB}; }
 
 struct Rig {
   FakeAir air;
@@ -67,7 +67,7 @@ TEST(RadioLink, TunesTheDongleOnceAndSendsTheAddressMostSignificantByteFirst) {
   EXPECT_EQ(rate, 1);
   EXPECT_EQ(address, 1);
   ASSERT_EQ(rig.drone.accepted.size(), 2u);
-  EXPECT_EQ(rig.drone.accepted[0], (Bytes{crtp_header(5, 1), 1, 0xFE}));
+  EXPECT_EQ(rig.drone.accepted[0], (Bytes{protocol::crtp_header(5, 1), 1, 0xFE}));
 }
 
 TEST(RadioLink, SafelinkDeliversEveryUplinkPacketOnceInOrderDespiteLostAcks) {

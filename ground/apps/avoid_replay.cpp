@@ -70,8 +70,8 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
     return o.drones.empty() || o.drones.count(drone) != 0;
   };
 
-  onboard::service::AvoidService service(o.service);
-  onboard::service::AvoidOutput out;
+  avoid::AvoidService service(o.service);
+  avoid::AvoidOutput out;
   using Key = std::pair<std::uint16_t, std::uint32_t>;  // drone, frame seq
   std::map<Key, idl::AvoidanceDecision> recorded;
   std::map<Key, idl::AvoidanceDecision> ours;

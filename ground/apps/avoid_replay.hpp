@@ -13,14 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "avoid_service.hpp"
-
+#include "tofpilot/avoid/avoid_service.hpp"
 #include "tofpilot/ground/mcap.hpp"
 
 namespace tofpilot::ground::cli {
 
 struct IntoAvoidOptions {
-  onboard::service::AvoidServiceConfig service;
+  avoid::AvoidServiceConfig service;
   std::set<std::uint16_t> drones;  ///< empty: all
   std::size_t max_listed = 20;     ///< differing frames listed in full
 };

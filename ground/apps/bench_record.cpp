@@ -21,11 +21,10 @@
 
 #include <sys/wait.h>
 
-#include "commands.hpp"
-#include "spawn_self.hpp"  // sim/apps: start another tofpilot command
-
 #include "tofpilot/dds/cli_options.hpp"
+#include "tofpilot/ground/commands.hpp"
 #include "tofpilot/ground/mcap.hpp"
+#include "tofpilot/host/child_process.hpp"
 
 namespace tofpilot::ground::cli {
 namespace {
@@ -69,16 +68,8 @@ std::map<std::string, std::uint64_t> counts_in(const std::filesystem::path& file
   return out;
 }
 
-void stop_child(pid_t pid) {
-  kill(pid, SIGINT);
-  for (int i = 0; i < 1000; ++i) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(10ms);
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
-}
+// Ctrl-C (the recorder closes its file), 10 s to exit, then SIGKILL.
+void stop_child(host::ChildProcess& child) { child.stop(10s); }
 
 RunResult run_once(const BenchArgs& a, const std::string& compression,
                    const std::filesystem::path& dir) {
@@ -86,11 +77,11 @@ RunResult run_once(const BenchArgs& a, const std::string& compression,
   const auto file = dir / ("bench_" + compression + ".mcap");
   const auto log = dir / ("record_" + compression + ".log");
   std::filesystem::remove(file);
-  const pid_t rec = sim::cli::spawn_self(
+  host::ChildProcess rec = host::ChildProcess::self(
       {"record", "-o", file.string(), "--dds", a.recorder_dds, "--domain", std::to_string(a.domain),
        "--topics", "tofpilot/depth,tofpilot/state,tofpilot/command", "--compression", compression,
        "--chunk-age", "0.5"},
-      log.string(), log.string());
+      {log.string(), log.string()});
   dds::ParticipantConfig pc;
   pc.vendor = dds::parse_vendor(a.dds).value_or(dds::Vendor::kFastDds);
   pc.domain_id = a.domain;
@@ -133,7 +124,7 @@ RunResult run_once(const BenchArgs& a, const std::string& compression,
   c.source_id = 1;
   c.z_m = 0.5F;
   const auto n = static_cast<std::uint16_t>(a.drones);
-  const double cpu0 = sim::cli::cpu_seconds_of(rec);
+  const double cpu0 = rec.cpu_seconds_so_far();
   const auto start = Clock::now();
   const auto ticks = static_cast<std::uint64_t>(a.duration_s * 100);  // 100 Hz state ticks
   std::uint32_t frame = 0;
@@ -164,7 +155,7 @@ RunResult run_once(const BenchArgs& a, const std::string& compression,
     }
   }
   r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  const double cpu1 = sim::cli::cpu_seconds_of(rec);
+  const double cpu1 = rec.cpu_seconds_so_far();
   r.recorder_cpu_s = cpu1 - cpu0;
   (void)state->wait_for_acknowledgments(5s);
   (void)command->wait_for_acknowledgments(5s);

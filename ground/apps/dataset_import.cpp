@@ -8,8 +8,8 @@
 #include <sstream>
 #include <vector>
 
-#include "tof_csv.hpp"  // the dataset's ToF reader (onboard/apps)
-
+#include "tofpilot/dataset/csv_table.hpp"
+#include "tofpilot/dataset/tof_csv.hpp"
 #include "tofpilot/ground/recording.hpp"
 #include "tofpilot/idl/cdr.hpp"
 #include "tofpilot/idl/messages.hpp"
@@ -20,65 +20,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kNsPerMs = 1'000'000;
 
-// A CSV file with a header line: rows of fields, each with its 1-based line number.
-struct Csv {
-  std::string name;
-  std::vector<std::string> header;
-  std::vector<std::pair<std::size_t, std::vector<std::string>>> rows;
-
-  [[noreturn]] void fail(std::size_t line, const std::string& what) const {
-    throw DatasetError(name + ":" + std::to_string(line) + ": " + what);
-  }
-  std::size_t column(const std::string& col) const {
-    const auto it = std::find(header.begin(), header.end(), col);
-    if (it == header.end()) fail(1, "no column '" + col + "' in the header");
-    return static_cast<std::size_t>(it - header.begin());
-  }
-  double number(std::size_t line, const std::vector<std::string>& row, std::size_t col) const {
-    double v = 0;
-    const std::string& s = row[col];
-    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v)) {
-      fail(line, "column '" + header[col] + "': '" + s + "' is not a finite number");
-    }
-    return v;
-  }
-};
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-Csv read_csv(const std::filesystem::path& path, std::string_view shown) {
-  std::ifstream in(path);
-  Csv csv;
-  csv.name = std::string(shown);
-  if (!in) throw DatasetError(csv.name + ": cannot be read");
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (n == 1) {
-      csv.header = split(line);
-      continue;
-    }
-    if (line.empty()) continue;
-    auto fields = split(line);
-    if (fields.size() != csv.header.size()) {
-      csv.fail(n, std::to_string(fields.size()) + " fields, the header has " +
-                      std::to_string(csv.header.size()));
-    }
-    csv.rows.emplace_back(n, std::move(fields));
-  }
-  if (n == 0) throw DatasetError(csv.name + ": empty file (expected a header line)");
-  return csv;
-}
+using dataset::CsvTable;
+using dataset::read_csv_table;
 
 struct Out {
   std::uint16_t channel;
@@ -86,7 +29,7 @@ struct Out {
   std::vector<std::uint8_t> payload;
 };
 
-std::uint64_t ms_to_ns(const Csv& csv, std::size_t line, double ms) {
+std::uint64_t ms_to_ns(const CsvTable& csv, std::size_t line, double ms) {
   if (ms < 0) csv.fail(line, "negative timestamp");
   return static_cast<std::uint64_t>(std::llround(ms)) * kNsPerMs;
 }
@@ -130,9 +73,9 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
   const std::uint16_t state_ch = channel("tofpilot/state");
 
   // ToF frames (the onboard reader names file and line on bad input).
-  std::vector<onboard::cli::TofRecordFrame> frames;
+  std::vector<dataset::TofRecordFrame> frames;
   try {
-    frames = onboard::cli::read_tof_csv(rec / "state_ToF.csv");
+    frames = dataset::read_tof_csv(rec / "state_ToF.csv");
   } catch (const std::exception& e) {
     throw DatasetError(e.what());
   }
@@ -153,10 +96,10 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
   }
 
   // State estimate: position/velocity (group00) with the nearest attitude row (group01).
-  const Csv pos =
-      read_csv(rec / "state_Crazyflie_group00.csv", shown("state_Crazyflie_group00.csv"));
-  const Csv att =
-      read_csv(rec / "state_Crazyflie_group01.csv", shown("state_Crazyflie_group01.csv"));
+  const CsvTable pos =
+      read_csv_table(rec / "state_Crazyflie_group00.csv", shown("state_Crazyflie_group00.csv"));
+  const CsvTable att =
+      read_csv_table(rec / "state_Crazyflie_group01.csv", shown("state_Crazyflie_group01.csv"));
   const std::size_t c_t = pos.column("timeStamp");
   const std::size_t c_x = pos.column("stateEstimate.x");
   const std::size_t c_y = pos.column("stateEstimate.y");
@@ -225,7 +168,7 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
   // rows repeat the previous timestamp (the logger stamped them with the drone clock): runs of
   // equal stamps are spread evenly up to the next stamp of that object.
   if (std::filesystem::exists(rec / "state_Vicon.csv")) {
-    const Csv vicon = read_csv(rec / "state_Vicon.csv", shown("state_Vicon.csv"));
+    const CsvTable vicon = read_csv_table(rec / "state_Vicon.csv", shown("state_Vicon.csv"));
     if (!vicon.rows.empty()) {
       const std::size_t v_name = vicon.column("name");
       const std::size_t v_t = vicon.column("timeStamp");
@@ -303,7 +246,7 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
     golden = o.golden;
   }
   if (!golden.empty()) {
-    const Csv g = read_csv(golden, golden.filename().string());
+    const CsvTable g = read_csv_table(golden, golden.filename().string());
     if (g.rows.size() != frames.size()) {
       throw DatasetError(g.name + ": " + std::to_string(g.rows.size()) + " rows for " +
                          std::to_string(frames.size()) + " frames in " + shown("state_ToF.csv"));

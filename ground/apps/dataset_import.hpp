@@ -16,15 +16,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "tofpilot/dataset/csv_table.hpp"
 #include "tofpilot/ground/mcap.hpp"
 
 namespace tofpilot::ground::cli {
 
 /// Bad input: names the file and line.
-class DatasetError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using DatasetError = dataset::DatasetError;
 
 struct DatasetImportOptions {
   std::filesystem::path record;  ///< e.g. ../shared/datasets/matrix_tof/Object/O4

@@ -14,20 +14,22 @@
 
 #include <nlohmann/json.hpp>
 
-#include "commands.hpp"
-
 #include "tofpilot/dds/cli_options.hpp"
+#include "tofpilot/ground/commands.hpp"
 #include "tofpilot/ground/station.hpp"
+#include "tofpilot/host/exit_codes.hpp"
+#include "tofpilot/host/format.hpp"
+#include "tofpilot/host/signals.hpp"
 
 namespace tofpilot::ground::cli {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-constexpr int kExitUsage = 2;
-constexpr int kExitRuntime = 1;
+using host::kExitRuntime;
+using host::kExitUsage;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_ground_signal(int) { g_stop = true; }
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool>& g_stop = host::stop_flag();  // SIGINT, SIGTERM
 
 using CommonArgs = dds::DdsCliOptions;
 
@@ -39,11 +41,7 @@ StationConfig station_config(const CommonArgs& a) {
   return c;
 }
 
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
+using host::fixed;
 
 double speed_of(const idl::DroneState& s) {
   return std::hypot(static_cast<double>(s.velocity_mps[0]), static_cast<double>(s.velocity_mps[1]));
@@ -165,9 +163,7 @@ struct MonitorArgs {
 };
 
 int run_monitor(const MonitorArgs& a) {
-  g_stop = false;
-  std::signal(SIGINT, on_ground_signal);
-  std::signal(SIGTERM, on_ground_signal);
+  host::catch_stop_signals();
   StationConfig config = station_config(a.common);
   for (const int id : a.drones) config.drones.insert(static_cast<std::uint16_t>(id));
   try {

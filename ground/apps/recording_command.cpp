@@ -17,34 +17,27 @@
 #include <nlohmann/json.hpp>
 
 #include "avoid_replay.hpp"
-#include "commands.hpp"
 #include "dataset_import.hpp"
 
 #include "tofpilot/dds/cli_options.hpp"
+#include "tofpilot/ground/commands.hpp"
 #include "tofpilot/ground/recording.hpp"
+#include "tofpilot/host/exit_codes.hpp"
+#include "tofpilot/host/format.hpp"
+#include "tofpilot/host/signals.hpp"
 #include "tofpilot/idl/cdr.hpp"
 
 namespace tofpilot::ground::cli {
 namespace {
 
+using host::kExitRuntime;
+using host::kExitUsage;
+
 using Clock = std::chrono::steady_clock;
-constexpr int kExitUsage = 2;
-constexpr int kExitRuntime = 1;
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_recording_signal(int) { g_stop = true; }
+std::atomic<bool>& g_stop = host::stop_flag();  // SIGINT, SIGTERM
 
-void catch_signals() {
-  g_stop = false;
-  std::signal(SIGINT, on_recording_signal);
-  std::signal(SIGTERM, on_recording_signal);
-}
-
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
+using host::fixed;
 
 double cpu_seconds() {
   timespec ts{};
@@ -77,7 +70,7 @@ int run_record(const RecordArgs& a) {
   o.max_chunk_age = std::chrono::milliseconds(static_cast<std::int64_t>(a.chunk_age_s * 1000));
   o.participant = a.dds.participant_config("tofpilot record");
   if (!a.world.empty()) o.extra_metadata["world"] = a.world;
-  catch_signals();
+  host::catch_stop_signals();
   std::unique_ptr<Recorder> recorder;
   try {
     recorder = std::make_unique<Recorder>(o);
@@ -311,7 +304,7 @@ int run_replay(const ReplayArgs& a) {
   o.wait_for_subscribers = std::chrono::milliseconds(static_cast<std::int64_t>(a.wait_s * 1000));
   o.settle = std::chrono::milliseconds(static_cast<std::int64_t>(a.settle_s * 1000));
   o.participant = a.dds.participant_config("tofpilot replay");
-  catch_signals();
+  host::catch_stop_signals();
   o.stop = &g_stop;
   o.log = [](const std::string& line) { std::cerr << line << "\n"; };
   ReplayReport r;

@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "dds_testing/vendor_pairs.hpp"
 #include "testing/eventually.hpp"
-#include "vendor_pairs.hpp"
 
 namespace tofpilot::ground {
 namespace {

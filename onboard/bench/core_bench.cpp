@@ -10,9 +10,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "testing/reference_features.hpp"
-#include "tof_csv.hpp"
+#include "reference_features.hpp"
 
+#include "tofpilot/dataset/tof_csv.hpp"
 #include "tofpilot/onboard/avoidance_core.hpp"
 
 namespace {
@@ -37,7 +37,7 @@ const Dataset& dataset() {
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       out.record_starts.push_back(out.frames.size());
-      for (const auto& fr : cli::read_tof_csv(f)) out.frames.push_back(fr.frame);
+      for (const auto& fr : tofpilot::dataset::read_tof_csv(f)) out.frames.push_back(fr.frame);
     }
     return out;
   }();

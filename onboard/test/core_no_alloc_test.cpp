@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "testing/alloc_counter.hpp"
-#include "tof_csv.hpp"
 
+#include "tofpilot/dataset/tof_csv.hpp"
 #include "tofpilot/onboard/avoidance_core.hpp"
 #include "tofpilot/onboard/supervisor.hpp"
 
@@ -62,7 +62,7 @@ TEST(CoreNoAllocTest, StepDoesNotAllocateOnAnyDatasetFrame) {
   FrameDecision d{};
   for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
     if (e.path().filename() != "state_ToF.csv") continue;
-    const auto record = cli::read_tof_csv(e.path());  // allocates: outside the scope
+    const auto record = dataset::read_tof_csv(e.path());  // allocates: outside the scope
     core.reset();
     testing::AllocationScope scope;
     for (const auto& f : record) core.step(f.frame, &d);

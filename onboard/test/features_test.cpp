@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "testing/reference_features.hpp"
+#include "reference_features.hpp"
 
 namespace tofpilot::onboard {
 namespace {

@@ -11,10 +11,11 @@
 
 #include <gtest/gtest.h>
 
-#include "decide.hpp"
-#include "tof_csv.hpp"
+#include "tofpilot/dataset/csv_table.hpp"
+#include "tofpilot/dataset/decisions.hpp"
+#include "tofpilot/dataset/tof_csv.hpp"
 
-namespace tofpilot::onboard::cli {
+namespace tofpilot::onboard {
 namespace {
 
 namespace fs = std::filesystem;
@@ -27,14 +28,12 @@ constexpr bool kIsInteger[kColumns] = {true,  true,  true,  true,  true,  true,
                                        true,  true,  false, false, true,  false,
                                        false, false, false, false, false, false};
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
+using dataset::format_decision_row;
+using dataset::kDecisionCsvHeader;
+using dataset::read_tof_csv;
+using dataset::run_core;
+using dataset::split_csv_line;
+using dataset::TofRecordFrame;
 
 struct Record {
   std::string group;
@@ -61,10 +60,10 @@ std::vector<Record> all_records() {
 
 // Compares one of our rows with the golden row; returns "" or a description.
 std::string compare_rows(const std::string& ours, const std::string& golden) {
-  const auto a = split(ours);
-  const auto b = split(golden);
+  const auto a = split_csv_line(ours);
+  const auto b = split_csv_line(golden);
   if (a.size() != kColumns || b.size() != kColumns) return "column count differs";
-  const auto header = split(kDecisionCsvHeader);
+  const auto header = split_csv_line(kDecisionCsvHeader);
   for (std::size_t c = 0; c < kColumns; ++c) {
     if (a[c].empty() || b[c].empty()) {
       if (a[c].empty() != b[c].empty()) return header[c] + ": '" + a[c] + "' vs '" + b[c] + "'";
@@ -153,4 +152,4 @@ const bool kReporterInstalled = [] {
 }();
 
 }  // namespace
-}  // namespace tofpilot::onboard::cli
+}  // namespace tofpilot::onboard

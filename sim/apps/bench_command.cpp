@@ -9,7 +9,7 @@
 
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/runner.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim::cli {
 

@@ -22,10 +22,9 @@
 #include <CLI/CLI.hpp>
 #include <sys/wait.h>
 
-#include "commands.hpp"
-#include "spawn_self.hpp"
-
 #include "tofpilot/dds/participant.hpp"
+#include "tofpilot/host/child_process.hpp"
+#include "tofpilot/sim/commands.hpp"
 
 namespace tofpilot::sim::cli {
 namespace {
@@ -42,20 +41,12 @@ struct LoopOptions {
   std::uint32_t domain = 80;
 };
 
-pid_t spawn_quiet(const std::vector<std::string>& args) {
-  return spawn_self(args, "/dev/null", "/dev/null");
+host::ChildProcess spawn_quiet(const std::vector<std::string>& args) {
+  return host::ChildProcess::self(args, {"/dev/null", "/dev/null"});
 }
 
-void stop(pid_t pid) {
-  kill(pid, SIGINT);
-  for (int i = 0; i < 500; ++i) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(10ms);
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, nullptr, 0);
-}
+// Ctrl-C, 5 s to exit, then SIGKILL.
+void stop(host::ChildProcess& child) { child.stop(5s); }
 
 struct Percentiles {
   double p50 = 0.0;
@@ -177,13 +168,13 @@ int run_loop_bench(const LoopOptions& o) {
     pc.vendor = *dds::parse_vendor(vendors[v]);
     pc.domain_id = o.domain + static_cast<std::uint32_t>(v);
     pc.name = "bench loop";
-    const pid_t avoid =
+    host::ChildProcess avoid =
         spawn_quiet({"avoid", "--lockstep", "--dds", vendors[v], "--domain", domain});
     {
       auto p = dds::Participant::create(pc);
       std::uint64_t stamp_ns = 0;
       for (std::size_t r = 0; r < o.rounds; ++r) {
-        const pid_t pong =
+        host::ChildProcess pong =
             spawn_quiet({"bench", "dds-pong", "--dds", vendors[v], "--domain", domain});
         const Percentiles e = round_trips(*p, true, o, &stamp_ns);
         stop(pong);  // it ends on the stop frames; bounded if they were lost
@@ -212,17 +203,18 @@ int run_loop_bench(const LoopOptions& o) {
   double last_sim = 0.0;
   for (const int n : o.drones) {
     const std::string domain = std::to_string(o.domain + 2);
-    const pid_t avoid = spawn_quiet({"avoid", "--domain", domain});
-    const pid_t sim = spawn_quiet({"sim", "serve", "--world", "hall", "--drones", std::to_string(n),
-                                   "--realtime", "--duration", "600", "--domain", domain});
+    host::ChildProcess avoid = spawn_quiet({"avoid", "--domain", domain});
+    host::ChildProcess sim =
+        spawn_quiet({"sim", "serve", "--world", "hall", "--drones", std::to_string(n), "--realtime",
+                     "--duration", "600", "--domain", domain});
     std::this_thread::sleep_for(3s);
-    const double a0 = cpu_seconds_of(avoid);
-    const double s0 = cpu_seconds_of(sim);
+    const double a0 = avoid.cpu_seconds_so_far();
+    const double s0 = sim.cpu_seconds_so_far();
     const auto t0 = Clock::now();
     std::this_thread::sleep_for(std::chrono::duration<double>(o.seconds));
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    const double a1 = cpu_seconds_of(avoid);
-    const double s1 = cpu_seconds_of(sim);
+    const double a1 = avoid.cpu_seconds_so_far();
+    const double s1 = sim.cpu_seconds_so_far();
     stop(sim);
     stop(avoid);
     last_avoid = 100.0 * (a1 - a0) / wall / n;

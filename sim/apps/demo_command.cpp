@@ -21,20 +21,17 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <sys/wait.h>
 
-#include "commands.hpp"
-#include "spawn_self.hpp"
-
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/host/child_process.hpp"
+#include "tofpilot/host/exit_codes.hpp"
+#include "tofpilot/host/signals.hpp"
+#include "tofpilot/sim/commands.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::atomic<int> g_demo_signal{0};
-extern "C" void on_demo_signal(int sig) { g_demo_signal = sig; }
 
 struct DemoArgs {
   std::string world = "maze";
@@ -58,62 +55,11 @@ std::string num(double v) {
   return buf;
 }
 
-/// One child process: `tofpilot <args>` with its output sent to files (or inherited).
+/// One participant: `tofpilot <args>`, by the name its log file has.
 struct Child {
   std::string name;
-  pid_t pid = -1;
-  int status = 0;
-  bool done = false;
+  host::ChildProcess process;
 };
-
-Child spawn(const std::string& name, const std::vector<std::string>& args,
-            const std::string& stdout_path, const std::string& stderr_path) {
-  return Child{name, spawn_self(args, stdout_path, stderr_path), 0, false};
-}
-
-bool poll_child(Child* c) {
-  if (c->done) return true;
-  int status = 0;
-  pid_t r = 0;
-  do {
-    r = waitpid(c->pid, &status, WNOHANG);
-  } while (r < 0 && errno == EINTR);
-  if (r == c->pid) {
-    c->done = true;
-    c->status = status;
-  } else if (r < 0) {
-    c->done = true;  // ECHILD: already reaped elsewhere; its status is unknown
-    c->status = -1;
-  }
-  return c->done;
-}
-
-/// SIGINT, then up to `grace` for a clean exit, then SIGKILL. True if it exited by itself.
-bool stop_child(Child* c, std::chrono::milliseconds grace) {
-  if (poll_child(c)) return true;
-  kill(c->pid, SIGINT);
-  const auto end = Clock::now() + grace;
-  while (Clock::now() < end) {
-    if (poll_child(c)) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  kill(c->pid, SIGKILL);
-  while (waitpid(c->pid, &c->status, 0) < 0 && errno == EINTR) {
-  }
-  c->done = true;
-  return false;
-}
-
-std::string exit_text(const Child& c) {
-  if (c.status == -1) return "exit status unknown";
-  if (WIFEXITED(c.status)) return "exit " + std::to_string(WEXITSTATUS(c.status));
-  if (WIFSIGNALED(c.status)) return "killed by signal " + std::to_string(WTERMSIG(c.status));
-  return "?";
-}
-
-bool clean_exit(const Child& c) {
-  return c.status != -1 && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
-}
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
@@ -194,64 +140,61 @@ int run_demo(const DemoArgs& a) {
       << out << "/\n"
       << std::flush;
 
-  g_demo_signal = 0;
-  struct sigaction sa {};
-  sa.sa_handler = on_demo_signal;
-  sa.sa_flags = SA_RESTART;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  const std::atomic<bool>& stop = host::catch_stop_signals();
 
   for (const char* f : {"/avoid.log", "/ground.log", "/sim.log", "/summary.txt"}) {
     std::filesystem::remove(out + f, ec);  // fresh logs (children append)
   }
   std::vector<Child> children;
   try {
-    children.push_back(spawn("avoid", avoid_args, out + "/avoid.log", out + "/avoid.log"));
+    children.push_back(
+        {"avoid", host::ChildProcess::self(avoid_args, {out + "/avoid.log", out + "/avoid.log"})});
     if (!a.no_monitor) {
-      children.push_back(spawn("ground", monitor_args, "", out + "/ground.log"));
+      children.push_back(
+          {"ground", host::ChildProcess::self(monitor_args, {"", out + "/ground.log"})});
     }
-    children.push_back(spawn("sim", sim_args, out + "/summary.txt", out + "/sim.log"));
+    children.push_back(
+        {"sim", host::ChildProcess::self(sim_args, {out + "/summary.txt", out + "/sim.log"})});
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
-    for (auto& c : children) stop_child(&c, std::chrono::milliseconds(3000));
+    for (auto& c : children) c.process.stop(std::chrono::milliseconds(3000));
     return 1;
   }
   Child& sim = children.back();
   // Until the simulator finishes, a child dies, or Ctrl-C.
   bool early_exit = false;
-  while (g_demo_signal == 0) {
-    if (poll_child(&sim)) break;
+  while (!stop) {
+    if (!sim.process.running()) break;
     for (auto& c : children) {
-      if (&c != &sim && poll_child(&c)) early_exit = true;
+      if (&c != &sim && !c.process.running()) early_exit = true;
     }
     if (early_exit) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  const bool interrupted = g_demo_signal != 0;
+  const int stop_signal = host::stop_signal();
   // The simulator first (it prints the summary and the plot), then the others.
-  bool all_clean = stop_child(&sim, std::chrono::milliseconds(10000));
+  bool all_clean = sim.process.stop(std::chrono::milliseconds(10000));
   for (auto& c : children) {
-    if (&c != &sim) all_clean = stop_child(&c, std::chrono::milliseconds(5000)) && all_clean;
+    if (&c != &sim) all_clean = c.process.stop(std::chrono::milliseconds(5000)) && all_clean;
   }
   std::cout << "\n" << slurp(out + "/summary.txt");
   bool ok = true;
   for (const auto& c : children) {
-    const bool fine = clean_exit(c);
+    const bool fine = c.process.exited_cleanly();
     ok = ok && fine;
     if (!fine) {
-      std::cout << "! " << c.name << ": " << exit_text(c) << " (log: " << out << "/" << c.name
-                << ".log)\n";
+      std::cout << "! " << c.name << ": " << c.process.exit_text() << " (log: " << out << "/"
+                << c.name << ".log)\n";
     }
   }
   if (!all_clean) std::cout << "! a participant did not stop within its grace time: killed\n";
   if (std::filesystem::exists(plot)) std::cout << "plot: " << plot << "\n";
   std::cout << "logs: " << out << "/sim.log, " << out << "/avoid.log"
             << (a.no_monitor ? "" : ", " + out + "/ground.log") << "\n";
-  if (interrupted) {
-    std::cout << "stopped by " << (g_demo_signal == SIGINT ? "Ctrl-C" : "SIGTERM")
+  if (stop_signal != 0) {
+    std::cout << "stopped by " << (stop_signal == SIGINT ? "Ctrl-C" : "SIGTERM")
               << "; every participant shut down\n";
-    return 128 + g_demo_signal;
+    return host::exit_code_for_signal(stop_signal);
   }
   if (early_exit) std::cout << "! a participant ended before the flight did\n";
   return ok && !early_exit ? 0 : 1;

@@ -19,28 +19,26 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "commands.hpp"
-#include "crtp_udp.hpp"
-#include "dds_lockstep.hpp"
-#include "dds_paced.hpp"
-
 #include "tofpilot/dds/cli_options.hpp"
+#include "tofpilot/host/exit_codes.hpp"
+#include "tofpilot/host/format.hpp"
+#include "tofpilot/host/signals.hpp"
+#include "tofpilot/sim/commands.hpp"
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/plot.hpp"
 #include "tofpilot/sim/runner.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/transport/crtp_udp.hpp"
+#include "tofpilot/sim/transport/dds_lockstep.hpp"
+#include "tofpilot/sim/transport/dds_paced.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim::cli {
 namespace {
 
-constexpr int kExitUsage = 2;
-constexpr int kExitRuntime = 1;
+using host::kExitRuntime;
+using host::kExitUsage;
 
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
+using host::fixed;
 
 /// A one-line progress bar on stderr, redrawn at most ten times a second, only on a terminal.
 class ProgressBar {
@@ -374,8 +372,7 @@ struct ServeArgs {
   int crtp_udp_port = 0;  // 0: the drones speak DDS
 };
 
-std::atomic<bool> g_serve_stop{false};
-extern "C" void on_serve_signal(int) { g_serve_stop = true; }
+std::atomic<bool>& g_serve_stop = host::stop_flag();  // SIGINT, SIGTERM
 
 /// Stays in the domain a while after the run, so that a late joiner (a ground station) still
 /// gets the final states and clock (transient-local). Ctrl-C cuts it short.
@@ -541,9 +538,7 @@ int run_serve(const ServeArgs& a) {
               << a.hold_after_s << " (or 0: hold until the battery runs low)\n";
     return kExitUsage;
   }
-  g_serve_stop = false;
-  std::signal(SIGINT, on_serve_signal);
-  std::signal(SIGTERM, on_serve_signal);
+  host::catch_stop_signals();
   const auto stopped = [] { return g_serve_stop.load(); };
   try {
     const SimConfig config = make_sim_config(world, options);

@@ -8,11 +8,10 @@
 #include <cstdlib>
 #include <string>
 
-#include "tofpilot/sim/geometry.hpp"
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/runner.hpp"
 #include "tofpilot/sim/scene.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace {
 

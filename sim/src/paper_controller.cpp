@@ -4,8 +4,8 @@
 namespace tofpilot::sim {
 namespace {
 
-onboard::service::AvoidServiceConfig service_config(const PaperControllerConfig& c) {
-  onboard::service::AvoidServiceConfig s;
+avoid::AvoidServiceConfig service_config(const PaperControllerConfig& c) {
+  avoid::AvoidServiceConfig s;
   s.params = c.params;
   s.steering = c.steering;
   s.flight_time_s = c.flight_time_s;

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "tofpilot/idl/messages.hpp"
-#include "tofpilot/sim/geometry.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 namespace {

@@ -22,7 +22,7 @@
 #include "tofpilot/sim/controller.hpp"
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/runner.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 namespace {

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "tofpilot/sim/runner.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 namespace {

@@ -17,9 +17,8 @@
 
 #include "test_worlds.hpp"
 
-#include "tofpilot/sim/geometry.hpp"
 #include "tofpilot/sim/rng.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 namespace {

@@ -5,9 +5,8 @@
 #include <utility>
 #include <vector>
 
-#include "tofpilot/sim/geometry.hpp"
 #include "tofpilot/sim/scene.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim::testing {
 

@@ -19,9 +19,8 @@
 #include "test_worlds.hpp"
 
 #include "tofpilot/idl/messages.hpp"
-#include "tofpilot/sim/geometry.hpp"
 #include "tofpilot/sim/scene.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 namespace {

@@ -7,13 +7,13 @@
 // as the original app did). Static storage only: no heap, no exceptions, no RTTI.
 #include "tofpilot_firmware.h"
 
-#include "tofpilot/bridge/tof_framing.hpp"
 #include "tofpilot/onboard/avoidance_core.hpp"
+#include "tofpilot/protocol/tof_framing.hpp"
 
 namespace {
 
-using tofpilot::bridge::CrtpPacket;
-using tofpilot::bridge::TofFrameData;
+using tofpilot::protocol::CrtpPacket;
+using tofpilot::protocol::TofFrameData;
 
 constexpr std::uint8_t kRangingHz = 15;
 constexpr std::uint32_t kPollMs = 5;
@@ -22,7 +22,7 @@ VL53L5CX_Configuration g_sensor{};
 VL53L5CX_ResultsData g_results{};
 tofpilot::onboard::AvoidanceCore g_core{};  // the paper's parameters (AvoidanceParams{})
 tofpilot::onboard::FrameDecision g_decision{};
-std::array<CrtpPacket, tofpilot::bridge::kTofMaxChunks> g_chunks{};
+std::array<CrtpPacket, tofpilot::protocol::kTofMaxChunks> g_chunks{};
 TofFrameData g_wire{};
 
 std::uint8_t g_stream_tof = 1;  // param tofpilot.streamTof
@@ -42,7 +42,7 @@ bool start_sensor() {
 }
 
 void stream_frame() {
-  const std::size_t n = tofpilot::bridge::encode_tof_frame(g_wire, g_seq++, g_chunks);
+  const std::size_t n = tofpilot::protocol::encode_tof_frame(g_wire, g_seq++, g_chunks);
   for (std::size_t i = 0; i < n; ++i) {
     // The packet as the app channel carries it: the payload only (the firmware adds the header).
     CrtpPacket& p = g_chunks[i];

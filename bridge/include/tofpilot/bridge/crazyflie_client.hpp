@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "tofpilot/bridge/crazyflie_protocol.hpp"
 #include "tofpilot/bridge/link.hpp"
-#include "tofpilot/bridge/tof_framing.hpp"
+#include "tofpilot/protocol/crazyflie_protocol.hpp"
+#include "tofpilot/protocol/tof_framing.hpp"
 
 namespace tofpilot::bridge {
 
@@ -30,9 +30,10 @@ class TocCache {
   [[nodiscard]] static std::filesystem::path default_dir();
   /// The cached TOC for this port and CRC with `count` items; nullopt if absent. A file that
   /// does not match (another CRC inside, wrong count, unreadable) counts as `corrupt()`.
-  [[nodiscard]] std::optional<Toc> load(std::uint8_t port, std::uint32_t crc, std::uint16_t count);
+  [[nodiscard]] std::optional<protocol::Toc> load(std::uint8_t port, std::uint32_t crc,
+                                                  std::uint16_t count);
   /// Best effort: a cache that cannot be written only costs a download next time.
-  void store(const Toc& toc);
+  void store(const protocol::Toc& toc);
   [[nodiscard]] std::uint64_t corrupt() const noexcept { return corrupt_; }
   [[nodiscard]] std::filesystem::path file(std::uint8_t port, std::uint32_t crc) const;
 
@@ -88,9 +89,9 @@ class CrazyflieClient {
   /// The newest telemetry since the last call, if any.
   [[nodiscard]] std::optional<CrazyflieTelemetry> take_telemetry();
   /// ToF frames completed since the last call.
-  [[nodiscard]] std::vector<TofFrameData> take_frames();
+  [[nodiscard]] std::vector<protocol::TofFrameData> take_frames();
   /// Host steady-clock time the last telemetry or frame arrived (for the clock estimate).
-  [[nodiscard]] ClockOffsetEstimator& clock() noexcept { return clock_; }
+  [[nodiscard]] protocol::ClockOffsetEstimator& clock() noexcept { return clock_; }
 
   // Commands (fire and forget; the commander is fed continuously by the caller).
   void hover(float vx_mps, float vy_mps, float yaw_rate_dps, float z_m);
@@ -109,11 +110,11 @@ class CrazyflieClient {
   [[nodiscard]] std::optional<double> get_param(std::string_view name);
   bool set_param(std::string_view name, double value);
 
-  [[nodiscard]] FirmwareProtocol protocol() const noexcept { return protocol_; }
-  [[nodiscard]] const Toc& log_toc() const noexcept { return log_toc_; }
-  [[nodiscard]] const Toc& param_toc() const noexcept { return param_toc_; }
+  [[nodiscard]] protocol::FirmwareProtocol protocol() const noexcept { return protocol_; }
+  [[nodiscard]] const protocol::Toc& log_toc() const noexcept { return log_toc_; }
+  [[nodiscard]] const protocol::Toc& param_toc() const noexcept { return param_toc_; }
   [[nodiscard]] const Counters& counters() const noexcept { return counters_; }
-  [[nodiscard]] const TofReassembler::Counters& tof_counters() const noexcept {
+  [[nodiscard]] const protocol::TofReassembler::Counters& tof_counters() const noexcept {
     return tof_.counters();
   }
   [[nodiscard]] Link& link() noexcept { return link_; }
@@ -125,25 +126,26 @@ class CrazyflieClient {
     std::vector<float*> targets;
   };
 
-  std::optional<CrtpPacket> request(const CrtpPacket& req,
-                                    const std::function<bool(const CrtpPacket&)>& match);
-  void dispatch(const CrtpPacket& p);
-  bool fetch_toc(CrtpPort port, Toc* out);
+  std::optional<protocol::CrtpPacket> request(
+      const protocol::CrtpPacket& req,
+      const std::function<bool(const protocol::CrtpPacket&)>& match);
+  void dispatch(const protocol::CrtpPacket& p);
+  bool fetch_toc(protocol::CrtpPort port, protocol::Toc* out);
   bool setup_log_blocks();
-  void on_log_data(const CrtpPacket& p);
+  void on_log_data(const protocol::CrtpPacket& p);
 
   Link& link_;
   Options options_;
   std::string error_;
   bool connected_ = false;
-  FirmwareProtocol protocol_{};
-  Toc log_toc_;
-  Toc param_toc_;
+  protocol::FirmwareProtocol protocol_{};
+  protocol::Toc log_toc_;
+  protocol::Toc param_toc_;
   Counters counters_;
-  TofReassembler tof_;
-  Stamp24Unwrapper stamps_;
-  ClockOffsetEstimator clock_;
-  std::vector<TofFrameData> frames_;
+  protocol::TofReassembler tof_;
+  protocol::Stamp24Unwrapper stamps_;
+  protocol::ClockOffsetEstimator clock_;
+  std::vector<protocol::TofFrameData> frames_;
   // The blocks' variables land here; telemetry is complete when block 1 arrives.
   struct Raw {
     float x = 0, y = 0, z = 0, vx = 0, vy = 0, vz = 0;

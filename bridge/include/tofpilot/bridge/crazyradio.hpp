@@ -109,8 +109,8 @@ class RadioLink final : public Link {
   RadioLink(std::shared_ptr<Crazyradio> radio, const LinkUri& uri)
       : RadioLink(std::move(radio), uri, Options{}) {}
 
-  void send(const CrtpPacket& packet) override;
-  std::optional<CrtpPacket> receive(std::chrono::milliseconds timeout) override;
+  void send(const protocol::CrtpPacket& packet) override;
+  std::optional<protocol::CrtpPacket> receive(std::chrono::milliseconds timeout) override;
   [[nodiscard]] LinkCounters counters() const override;
   [[nodiscard]] const LinkUri& uri() const override { return uri_; }
   [[nodiscard]] std::optional<Clock::time_point> last_heard() const override;
@@ -129,7 +129,7 @@ class RadioLink final : public Link {
   mutable std::mutex state_mutex_;  // what another thread may read: counters, last heard
   LinkCounters counters_;
   std::optional<Clock::time_point> last_heard_;
-  std::deque<CrtpPacket> rx_;
+  std::deque<protocol::CrtpPacket> rx_;
   bool safelink_ = false;
   bool up_bit_ = false;
   bool down_bit_ = false;

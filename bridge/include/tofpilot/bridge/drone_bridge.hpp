@@ -86,7 +86,7 @@ class DroneBridge {
   void apply_commands(Clock::time_point now);
   void stream(Clock::time_point now);
   void publish_telemetry(const CrazyflieTelemetry& t);
-  void publish_frame(const TofFrameData& f);
+  void publish_frame(const protocol::TofFrameData& f);
   void event(const std::string& text);
 
   DroneEntry entry_;

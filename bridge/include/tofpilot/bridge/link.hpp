@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-#include "tofpilot/bridge/crtp.hpp"
+#include "tofpilot/protocol/crtp.hpp"
 
 namespace tofpilot::bridge {
 
@@ -72,9 +72,9 @@ class Link {
   using Clock = std::chrono::steady_clock;
   virtual ~Link() = default;
   /// Sends one packet. Never throws: failures are counted (the drone may just be away).
-  virtual void send(const CrtpPacket& packet) = 0;
+  virtual void send(const protocol::CrtpPacket& packet) = 0;
   /// The next packet from the drone within `timeout` (a radio link polls meanwhile).
-  virtual std::optional<CrtpPacket> receive(std::chrono::milliseconds timeout) = 0;
+  virtual std::optional<protocol::CrtpPacket> receive(std::chrono::milliseconds timeout) = 0;
   [[nodiscard]] virtual LinkCounters counters() const = 0;
   [[nodiscard]] virtual const LinkUri& uri() const = 0;
   /// When the drone was last heard (any ack or packet); nullopt if never.

@@ -32,8 +32,8 @@
 #include <vector>
 
 #include "bench_record.hpp"
-#include "tof_csv.hpp"
 
+#include "tofpilot/dataset/tof_csv.hpp"
 #include "tofpilot/onboard/avoidance_core.hpp"
 
 namespace {
@@ -133,7 +133,7 @@ int prepare(const std::string& frames_out, const std::string& expected_out,
   std::array<std::uint8_t, m4::kDecisionBytes> decision_bytes{};
   std::size_t total = 0;
   for (const std::string& csv : csvs) {
-    const auto record = tofpilot::onboard::cli::read_tof_csv(csv);
+    const auto record = tofpilot::dataset::read_tof_csv(csv);
     RecordInfo info = describe_record(csv);
     info.frames = record.size();
     const std::uint32_t width =

@@ -8,9 +8,9 @@
 #include <string_view>
 
 #include "tofpilot/idl/messages.hpp"
-#include "tofpilot/sim/geometry.hpp"
 #include "tofpilot/sim/rng.hpp"
 #include "tofpilot/sim/scene.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 

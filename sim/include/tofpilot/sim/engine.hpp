@@ -15,7 +15,7 @@
 #include "tofpilot/sim/plot.hpp"
 #include "tofpilot/sim/scene.hpp"
 #include "tofpilot/sim/tof_emulator.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 

@@ -7,8 +7,7 @@
 
 #include <cstdint>
 
-#include "avoid_service.hpp"
-
+#include "tofpilot/avoid/avoid_service.hpp"
 #include "tofpilot/idl/messages.hpp"
 #include "tofpilot/onboard/params.hpp"
 #include "tofpilot/sim/controller.hpp"
@@ -29,15 +28,15 @@ class PaperController final : public Controller {
   void exchange(std::uint64_t now_ns, std::span<const DroneUplink> uplinks,
                 std::vector<idl::Command>* commands) override;
 
-  using DroneStats = onboard::service::AvoidService::DroneStats;
+  using DroneStats = avoid::AvoidService::DroneStats;
   /// Per-drone decision statistics (frames seen per branch); nullptr for an unknown drone.
   [[nodiscard]] const DroneStats* stats(std::uint16_t drone_id) const noexcept {
     return service_.stats(drone_id);
   }
 
  private:
-  onboard::service::AvoidService service_;
-  onboard::service::AvoidOutput out_;
+  avoid::AvoidService service_;
+  avoid::AvoidOutput out_;
 };
 
 }  // namespace tofpilot::sim

@@ -1,46 +1,22 @@
 // SPDX-License-Identifier: Apache-2.0
-// SVG figures in the style of the paper's: a floor plan with trajectories, and the reliability
-// bar chart of a speed sweep. Self-contained SVG 1.1 text, no external resources.
+// The reliability bar chart of a speed sweep in the style of the paper's figure, and the floor
+// plan with trajectories (tofpilot/world/floor_plan.hpp). Self-contained SVG 1.1 text.
 #pragma once
 
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "tofpilot/sim/geometry.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
+#include "tofpilot/world/floor_plan.hpp"
 
 namespace tofpilot::sim {
 
-/// One trajectory point (ground truth).
-struct TrackPoint {
-  double t_s = 0.0;
-  Vec2 position{};
-  double speed_mps = 0.0;
-};
-
-/// One drone's flight on the floor plan.
-struct PlotTrack {
-  int drone_id = 0;
-  std::vector<TrackPoint> points;
-  std::optional<Vec2> crash_position;  ///< drawn as a red cross
-  std::string crash_cause;             ///< tooltip text of the cross
-  std::optional<Vec2> land_position;   ///< drawn as a small circle
-};
-
-struct TrajectoryPlotOptions {
-  enum class ColourBy { kTime, kSpeed };
-  ColourBy colour_by = ColourBy::kSpeed;
-  std::string title;      ///< "" = the world's name
-  double width_px = 900;  ///< the height follows the world's aspect ratio
-};
-
-/// Floor plan (obstacles filled by material, with a legend; people's paths dashed; regions
-/// outlined; spawns marked), every track as a polyline coloured by time or speed with a colour
-/// bar, crash crosses, a metre scale bar.
-[[nodiscard]] std::string render_trajectory_svg(const World& world,
-                                                const std::vector<PlotTrack>& tracks,
-                                                const TrajectoryPlotOptions& options = {});
+// The floor plan with trajectories is the world component's.
+using world::PlotTrack;
+using world::render_trajectory_svg;
+using world::TrackPoint;
+using world::TrajectoryPlotOptions;
 
 /// One row of the paper's reliability table: all flights at one vmax.
 struct SweepRow {

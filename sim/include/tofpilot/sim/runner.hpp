@@ -12,7 +12,7 @@
 #include "tofpilot/sim/engine.hpp"
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/plot.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 

@@ -9,8 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "tofpilot/sim/geometry.hpp"
-#include "tofpilot/sim/world.hpp"
+#include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim {
 
