@@ -15,7 +15,7 @@ add_library(tofpilot::bridge ALIAS tofpilot_bridge)
 target_include_directories(tofpilot_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(tofpilot_bridge PUBLIC cxx_std_20)
 target_link_libraries(tofpilot_bridge
-                      PUBLIC tofpilot::protocol tofpilot::crazyflie_protocol tofpilot::idl
+                      PUBLIC tofpilot::protocol tofpilot::crazyflie_protocol tofpilot::idl tofpilot::host
                       PRIVATE PkgConfig::LIBUSB nlohmann_json::nlohmann_json yaml-cpp)
 tofpilot_warnings(tofpilot_bridge)
 

@@ -5,7 +5,7 @@
 add_library(tofpilot_dataset STATIC src/tof_csv.cpp src/csv_table.cpp src/decisions.cpp)
 add_library(tofpilot::dataset ALIAS tofpilot_dataset)
 target_include_directories(tofpilot_dataset PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tofpilot_dataset PUBLIC tofpilot::onboard)
+target_link_libraries(tofpilot_dataset PUBLIC tofpilot::onboard tofpilot::host)
 tofpilot_warnings(tofpilot_dataset)
 
 if(TOFPILOT_BUILD_TESTING)

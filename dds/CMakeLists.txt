@@ -17,7 +17,7 @@ add_library(tofpilot_dds STATIC src/participant.cpp
             $<TARGET_OBJECTS:tofpilot_dds_fastdds> $<TARGET_OBJECTS:tofpilot_dds_cyclone>)
 add_library(tofpilot::dds ALIAS tofpilot_dds)
 target_include_directories(tofpilot_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tofpilot_dds PUBLIC tofpilot::idl
+target_link_libraries(tofpilot_dds PUBLIC tofpilot::idl tofpilot::host
                       PRIVATE tofpilot::idl_fastdds tofpilot::idl_cyclone)
 tofpilot_warnings(tofpilot_dds)
 

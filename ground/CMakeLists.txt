@@ -14,7 +14,7 @@ add_library(tofpilot_ground STATIC src/station.cpp src/mcap_writer.cpp src/mcap_
             src/recording.cpp)
 add_library(tofpilot::ground ALIAS tofpilot_ground)
 target_include_directories(tofpilot_ground PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl
+target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl tofpilot::host
                       PRIVATE PkgConfig::TOFPILOT_ZSTD PkgConfig::TOFPILOT_LZ4 ZLIB::ZLIB)
 tofpilot_warnings(tofpilot_ground)
 

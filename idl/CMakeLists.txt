@@ -72,6 +72,7 @@ add_library(tofpilot::idl ALIAS tofpilot_idl)
 target_include_directories(tofpilot_idl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_BINARY_DIR}/generated/idl/texts)
 target_compile_features(tofpilot_idl PUBLIC cxx_std_20)
+target_link_libraries(tofpilot_idl PUBLIC tofpilot::host)  # Outcome, the per-sample result
 tofpilot_warnings(tofpilot_idl)
 
 if(TOFPILOT_BUILD_TESTING)

@@ -18,7 +18,7 @@ add_library(tofpilot_sim STATIC
 add_library(tofpilot::sim ALIAS tofpilot_sim)
 target_include_directories(tofpilot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tofpilot_sim PUBLIC tofpilot::onboard tofpilot::avoid tofpilot::idl
-                      tofpilot::world PRIVATE tofpilot::svg)
+                      tofpilot::world tofpilot::host PRIVATE tofpilot::svg)
 tofpilot_warnings(tofpilot_sim)
 
 add_library(tofpilot_sim_transport STATIC
@@ -26,14 +26,19 @@ add_library(tofpilot_sim_transport STATIC
   src/transport/dds_lockstep.cpp
   src/transport/dds_paced.cpp)
 add_library(tofpilot::sim_transport ALIAS tofpilot_sim_transport)
-target_link_libraries(tofpilot_sim_transport PUBLIC tofpilot::sim tofpilot::dds tofpilot::emulator)
+target_link_libraries(tofpilot_sim_transport PUBLIC tofpilot::sim tofpilot::dds tofpilot::emulator
+                      tofpilot::host)
 tofpilot_warnings(tofpilot_sim_transport)
 
 add_library(tofpilot_sim_cli STATIC
   apps/bench_command.cpp
   apps/bench_loop.cpp
   apps/demo_command.cpp
-  apps/sim_command.cpp)
+  apps/run_command.cpp
+  apps/serve_command.cpp
+  apps/sim_cli.cpp
+  apps/sweep_command.cpp
+  apps/worlds_command.cpp)
 add_library(tofpilot::sim_cli ALIAS tofpilot_sim_cli)
 target_include_directories(tofpilot_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/include)
 target_link_libraries(tofpilot_sim_cli PRIVATE tofpilot::sim_transport tofpilot::dds_options

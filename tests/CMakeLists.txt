@@ -61,7 +61,7 @@ tofpilot_add_test(SRC fault_test.cpp LINKLIBS tofpilot::ground tofpilot::testing
 tofpilot_add_test(SRC fault_test.cpp NAME tests_estop_latency_test USES_CLI
                   ARGS --gtest_filter=*Within100Ms LABELS dds faults timing NETNS SERIAL)
 # Swarms over DDS (10 drones in the maze, 50 in the hall): no drone-drone collision.
-tofpilot_add_test(SRC swarm_test.cpp LINKLIBS tofpilot::testing USES_CLI
+tofpilot_add_test(SRC swarm_test.cpp LINKLIBS tofpilot::testing nlohmann_json::nlohmann_json USES_CLI
                   LABELS dds sim swarm NETNS)
 # `tofpilot bench loop` end to end, small.
 tofpilot_add_test(SCRIPT bench_loop_smoke_test.sh ARGS $<TARGET_FILE:tofpilot>

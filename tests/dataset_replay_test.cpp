@@ -40,7 +40,7 @@ std::map<std::uint32_t, idl::AvoidanceDecision> decisions(const mcap::File& f) {
   for (const mcap::Message& m : f.messages) {
     if (f.channels.at(m.channel_id).topic != "tofpilot/decision") continue;
     idl::AvoidanceDecision d;
-    if (!idl::cdr::decode(m.data, &d)) out[d.frame_seq] = d;
+    if (idl::cdr::decode(m.data, &d).ok()) out[d.frame_seq] = d;
   }
   return out;
 }

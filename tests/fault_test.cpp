@@ -220,7 +220,8 @@ TEST_F(FaultTest, EmergencyStopReachesEveryDroneWithin100Ms) {
   const auto outcomes = station_->command(all, idl::CommandMode::kEmergencyStop, 0.0f, 2s);
   double worst_ms = 0.0;
   for (const auto& o : outcomes) {
-    EXPECT_TRUE(o.confirmed) << "drone " << o.drone_id << ": " << o.detail;
+    EXPECT_EQ(o.result, ground::CommandResult::kConfirmed)
+        << "drone " << o.drone_id << ": " << o.detail;
     EXPECT_LT(o.latency_ms, 100.0) << "drone " << o.drone_id;
     worst_ms = std::max(worst_ms, o.latency_ms);
   }

@@ -109,12 +109,12 @@ TOFPILOT_MESSAGES(COMPARE)
 void compare_payload(idl::MessageKind kind, std::span<const std::uint8_t> payload,
                      const json& theirs, const std::string& where) {
   switch (kind) {
-#define CASE(Name, snake, FIELDS)                         \
-  case idl::MessageKind::k##Name: {                       \
-    idl::Name m{};                                        \
-    ASSERT_FALSE(idl::cdr::decode(payload, &m)) << where; \
-    compare(theirs, m, where);                            \
-    return;                                               \
+#define CASE(Name, snake, FIELDS)                             \
+  case idl::MessageKind::k##Name: {                           \
+    idl::Name m{};                                            \
+    ASSERT_TRUE(idl::cdr::decode(payload, &m).ok()) << where; \
+    compare(theirs, m, where);                                \
+    return;                                                   \
   }
     TOFPILOT_MESSAGES(CASE)
 #undef CASE

@@ -117,7 +117,7 @@ TEST_F(RecordReplay, ALockstepFlightIsRecordedCompleteAndReplayedByteExact) {
   bool first = true;
   for (const auto& p : pa.at("tofpilot/depth")) {
     idl::DepthFrame f;
-    ASSERT_FALSE(idl::cdr::decode(p, &f));
+    ASSERT_TRUE(idl::cdr::decode(p, &f).ok());
     if (!first) {
       EXPECT_EQ(f.seq, expected_seq);
     }
@@ -305,7 +305,7 @@ TEST_F(RecordReplay, AKilledRecorderLeavesEverythingButItsLastChunk) {
   EXPECT_GE(f.messages.size(), 100U);
   for (std::size_t i = 0; i < f.messages.size(); ++i) {
     idl::Command got;
-    ASSERT_FALSE(idl::cdr::decode(f.messages[i].data, &got));
+    ASSERT_TRUE(idl::cdr::decode(f.messages[i].data, &got).ok());
     EXPECT_EQ(got.seq, i) << "in order from the first, none missing";
   }
   const auto inspected = run("inspect " + path("killed.mcap").string());

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "testing/cli_runner.hpp"
 #include "testing/process.hpp"
@@ -43,12 +44,15 @@ std::uint64_t loopback_bytes() {
   return 0;
 }
 
-int count(const std::string& text, const std::string& part) {
-  int n = 0;
-  for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) {
-    ++n;
+/// The per-drone objects of `sim serve --json` (one per line).
+std::vector<nlohmann::json> summaries_of(const std::string& json_lines) {
+  std::vector<nlohmann::json> out;
+  std::istringstream in(json_lines);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty()) out.push_back(nlohmann::json::parse(line));
   }
-  return n;
+  return out;
 }
 
 struct SwarmCase {
@@ -71,8 +75,8 @@ TEST_P(SwarmOverDds, DronesSeeAndAvoidEachOtherWithNoDroneDroneCollision) {
   ChildProcess sim(
       kTofpilot,
       {"sim", "serve", "--world", c.world, "--drones", std::to_string(c.drones), "--positioning",
-       "absolute", "--duration", std::to_string(kFlightS), "--wait-peer", "30"},
-      scratch.path() / "sim.log");
+       "absolute", "--duration", std::to_string(kFlightS), "--wait-peer", "30", "--json"},
+      scratch.path() / "sim.log", scratch.path() / "sim.json");
   ASSERT_TRUE(sim.wait_for_exit(280s)) << "the flight did not end";
   avoid.signal(SIGINT);
   ASSERT_TRUE(avoid.wait_for_exit(10s));
@@ -80,13 +84,15 @@ TEST_P(SwarmOverDds, DronesSeeAndAvoidEachOtherWithNoDroneDroneCollision) {
   const std::string log = sim.log();
   ASSERT_EQ(sim.exit_code(), 0) << log;
   EXPECT_EQ(avoid.exit_code(), 0) << avoid.log();
-  EXPECT_EQ(count(log, "\ndrone "), c.drones) << log;
-  EXPECT_EQ(count(log, "into drone"), 0) << log;
-  const int crashed = count(log, "CRASHED");
-  // The summary's first line: "... ; <t> s simulated".
-  const std::size_t at = log.find(" s simulated");
-  ASSERT_NE(at, std::string::npos) << log;
-  const double sim_s = std::stod(log.substr(log.rfind(' ', at - 1) + 1));
+  const std::vector<nlohmann::json> drones =
+      summaries_of(testing::slurp(scratch.path() / "sim.json"));
+  ASSERT_EQ(drones.size(), static_cast<std::size_t>(c.drones)) << log;
+  int crashed = 0;
+  for (const nlohmann::json& d : drones) {
+    EXPECT_NE(d.at("crash_kind"), "drone") << d.dump();
+    crashed += d.at("crashed").get<bool>() ? 1 : 0;
+  }
+  const double sim_s = drones.front().at("sim_time_s").get<double>();
   const double drone_s = sim_s * c.drones;
   std::printf(
       "swarm %s, %d drones, %.0f s simulated: 0 drone-drone collisions, %d obstacle crashes; DDS "

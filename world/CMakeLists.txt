@@ -6,7 +6,7 @@ add_library(tofpilot_world STATIC src/geometry.cpp src/world_loader.cpp src/floo
 add_library(tofpilot::world ALIAS tofpilot_world)
 target_include_directories(tofpilot_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(tofpilot_world PUBLIC cxx_std_20)
-target_link_libraries(tofpilot_world PRIVATE tofpilot::svg yaml-cpp)
+target_link_libraries(tofpilot_world PUBLIC tofpilot::host PRIVATE tofpilot::svg yaml-cpp)
 target_compile_definitions(tofpilot_world PRIVATE
   TOFPILOT_SIM_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")
 tofpilot_warnings(tofpilot_world)

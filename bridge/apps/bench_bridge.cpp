@@ -26,6 +26,7 @@
 #include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/dds/participant.hpp"
 #include "tofpilot/emulator/emulated_crazyflie.hpp"
+#include "tofpilot/host/error.hpp"
 
 namespace tofpilot::bridge::cli {
 
@@ -81,7 +82,7 @@ class FakeDrone {
     a.sin_family = AF_INET;
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-      throw std::runtime_error("bench bridge: cannot bind a UDP socket on 127.0.0.1");
+      throw Error("bench bridge: cannot bind a UDP socket on 127.0.0.1");
     }
     socklen_t len = sizeof a;
     ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);

@@ -24,6 +24,7 @@
 #include "tofpilot/dds/participant.hpp"
 #include "tofpilot/dds/raw_baseline.hpp"
 #include "tofpilot/host/child_process.hpp"
+#include "tofpilot/host/error.hpp"
 
 extern char** environ;
 
@@ -146,7 +147,7 @@ std::optional<Stats> ddsperf_round_trip(double seconds) {
   try {
     pong.emplace("ddsperf", std::vector<std::string>{
                                 "-D", std::to_string(static_cast<int>(seconds) + 3), "pong"});
-  } catch (const std::runtime_error&) {
+  } catch (const Error&) {
     unsetenv("CYCLONEDDS_URI");
     return std::nullopt;
   }

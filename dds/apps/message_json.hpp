@@ -8,15 +8,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tofpilot/host/error.hpp"
 #include "tofpilot/idl/messages.hpp"
 #include "tofpilot/idl/topics.hpp"
 
 namespace tofpilot::dds::cli {
 
 /// A message could not be built from user input; the text names the field and the problem.
-class MessageInputError : public std::runtime_error {
+class MessageInputError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 #define TOFPILOT_JSON_DECL(Name, snake, FIELDS)                                  \

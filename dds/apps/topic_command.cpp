@@ -222,9 +222,9 @@ int run_pub(const PubOptions& o) {
       return 2;
     }
     if (o.drone) msg.drone_id = *o.drone;
-    if (const auto bad = validate(msg)) {
-      std::cerr << "tofpilot topic pub: the " << t.type_name << " is invalid (" << to_string(*bad)
-                << "); see docs/topics.md#validation\n";
+    if (const auto v = validate(msg); !v.ok()) {
+      std::cerr << "tofpilot topic pub: the " << t.type_name << " is invalid ("
+                << to_string(v.error()) << "); see docs/topics.md#validation\n";
       return 2;
     }
     auto participant = make_participant(o.common, "pub");

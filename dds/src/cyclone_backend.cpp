@@ -221,7 +221,7 @@ class CycRawWriter final : public RawWriterBackend {
       : typed_(participant, topic, qos) {}
   bool write(std::span<const std::uint8_t> payload) override {
     Neutral msg{};
-    if (idl::cdr::decode(payload, &msg)) return false;
+    if (!idl::cdr::decode(payload, &msg).ok()) return false;
     return typed_.write(msg);
   }
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override {

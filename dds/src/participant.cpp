@@ -90,7 +90,7 @@ bool finite(F... v) noexcept {
 
 }  // namespace
 
-std::optional<InvalidReason> validate(const idl::DepthFrame& m) noexcept {
+Outcome<InvalidReason> validate(const idl::DepthFrame& m) noexcept {
   if (!enum_ok(m.sensor)) return InvalidReason::kBadEnum;
   if (m.resolution != 4 && m.resolution != 8) return InvalidReason::kBadResolution;
   const std::size_t used = std::size_t{m.resolution} * m.resolution;
@@ -99,25 +99,25 @@ std::optional<InvalidReason> validate(const idl::DepthFrame& m) noexcept {
       return InvalidReason::kZonesOutOfRange;
     }
   }
-  return std::nullopt;
+  return {};
 }
 
-std::optional<InvalidReason> validate(const idl::DroneState& m) noexcept {
+Outcome<InvalidReason> validate(const idl::DroneState& m) noexcept {
   if (!enum_ok(m.flight_mode) || !enum_ok(m.battery_state)) return InvalidReason::kBadEnum;
   if (!finite(m.position_m) || !finite(m.velocity_mps) || !finite(m.body_velocity_mps) ||
       !finite(m.roll_deg, m.pitch_deg, m.yaw_deg, m.battery_v)) {
     return InvalidReason::kNonFinite;
   }
-  return std::nullopt;
+  return {};
 }
 
-std::optional<InvalidReason> validate(const idl::Command& m) noexcept {
+Outcome<InvalidReason> validate(const idl::Command& m) noexcept {
   if (!enum_ok(m.mode)) return InvalidReason::kBadEnum;
   if (!finite(m.vx_mps, m.vy_mps, m.yaw_rate_dps, m.z_m)) return InvalidReason::kNonFinite;
-  return std::nullopt;
+  return {};
 }
 
-std::optional<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept {
+Outcome<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept {
   if (!enum_ok(m.branch)) return InvalidReason::kBadEnum;
   if (!finite(m.target_mean_row, m.target_mean_col, m.cmd_vx, m.cmd_vz, m.cmd_turn_raw,
               m.cmd_turn_out, m.sp_vx_mps, m.sp_vy_mps, m.sp_z_m, m.sp_yaw_rate_dps)) {
@@ -127,24 +127,24 @@ std::optional<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept 
       m.target_left_col > m.target_right_col || m.target_right_col > 7) {
     return InvalidReason::kOutOfRange;
   }
-  return std::nullopt;
+  return {};
 }
 
-std::optional<InvalidReason> validate(const idl::LinkStatus& m) noexcept {
+Outcome<InvalidReason> validate(const idl::LinkStatus& m) noexcept {
   if (!enum_ok(m.link_kind) || !enum_ok(m.link_state)) return InvalidReason::kBadEnum;
   if (m.quality_pct > 100) return InvalidReason::kOutOfRange;
   if (!finite(m.tx_rate_hz, m.rx_rate_hz, m.loss_pct, m.latency_ms)) {
     return InvalidReason::kNonFinite;
   }
   if (m.loss_pct < 0.0f || m.loss_pct > 100.0f) return InvalidReason::kOutOfRange;
-  return std::nullopt;
+  return {};
 }
 
-std::optional<InvalidReason> validate(const idl::SimClock& m) noexcept {
+Outcome<InvalidReason> validate(const idl::SimClock& m) noexcept {
   if (!enum_ok(m.pacing)) return InvalidReason::kBadEnum;
   if (!finite(m.rate)) return InvalidReason::kNonFinite;
   if (m.rate < 0.0f) return InvalidReason::kOutOfRange;
-  return std::nullopt;
+  return {};
 }
 
 // ---- Writer -------------------------------------------------------------------------------
@@ -159,8 +159,8 @@ Writer<Msg>::~Writer() = default;
 template <typename Msg>
 bool Writer<Msg>::write(const Msg& msg) {
   if (validate_) {
-    if (const auto bad = validate(msg)) {
-      ++counters_.invalid[static_cast<std::size_t>(*bad)];
+    if (const auto v = validate(msg); !v.ok()) {
+      ++counters_.invalid[static_cast<std::size_t>(v.error())];
       return false;
     }
   }
@@ -265,8 +265,8 @@ struct Reader<Msg>::State : detail::DeliveryState<const Msg&> {
     std::size_t n = 0;
     Msg m{};
     while (n < max && backend->take_one(&m)) {
-      if (const auto bad = validate(m)) {
-        ++counters.invalid[static_cast<std::size_t>(*bad)];
+      if (const auto v = validate(m); !v.ok()) {
+        ++counters.invalid[static_cast<std::size_t>(v.error())];
         continue;
       }
       if (drone && m.drone_id != *drone) {
@@ -403,7 +403,7 @@ RawWriter::RawWriter(std::unique_ptr<detail::RawWriterBackend> backend, idl::Mes
 RawWriter::~RawWriter() = default;
 
 bool RawWriter::write(std::span<const std::uint8_t> payload) {
-  if (idl::cdr::check(kind_, payload)) {
+  if (!idl::cdr::check(kind_, payload).ok()) {
     ++counters_.invalid[static_cast<std::size_t>(InvalidReason::kOutOfRange)];
     return false;
   }

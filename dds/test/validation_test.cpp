@@ -16,10 +16,10 @@ TEST(ValidationTest, DepthFrameResolutionAndUnusedZones) {
   idl::DepthFrame f{};
   EXPECT_EQ(validate(f), InvalidReason::kBadResolution);  // 0 is neither 4 nor 8
   f.resolution = 8;
-  EXPECT_EQ(validate(f), std::nullopt);
+  EXPECT_TRUE(validate(f).ok());
   f.resolution = 4;
   f.distance_mm[15] = 1200;  // the last 4x4 zone: fine
-  EXPECT_EQ(validate(f), std::nullopt);
+  EXPECT_TRUE(validate(f).ok());
   f.status[16] = 5;  // beyond 16 zones
   EXPECT_EQ(validate(f), InvalidReason::kZonesOutOfRange);
   f.status[16] = 0;
@@ -29,7 +29,7 @@ TEST(ValidationTest, DepthFrameResolutionAndUnusedZones) {
 
 TEST(ValidationTest, DroneStateEnumsAndFloats) {
   idl::DroneState s{};
-  EXPECT_EQ(validate(s), std::nullopt);
+  EXPECT_TRUE(validate(s).ok());
   s.flight_mode = static_cast<idl::FlightMode>(5);
   EXPECT_EQ(validate(s), InvalidReason::kBadEnum);
   s.flight_mode = idl::FlightMode::kCrashed;
@@ -46,7 +46,7 @@ TEST(ValidationTest, DroneStateEnumsAndFloats) {
 TEST(ValidationTest, CommandModeAndSetpoint) {
   idl::Command c{};
   c.mode = idl::CommandMode::kEmergencyStop;
-  EXPECT_EQ(validate(c), std::nullopt);
+  EXPECT_TRUE(validate(c).ok());
   c.mode = static_cast<idl::CommandMode>(5);
   EXPECT_EQ(validate(c), InvalidReason::kBadEnum);
   c.mode = idl::CommandMode::kVelocity;
@@ -56,7 +56,7 @@ TEST(ValidationTest, CommandModeAndSetpoint) {
 
 TEST(ValidationTest, DecisionBoxMustBeInsideTheFrame) {
   idl::AvoidanceDecision d{};
-  EXPECT_EQ(validate(d), std::nullopt);
+  EXPECT_TRUE(validate(d).ok());
   d.target_top_row = 5;
   d.target_bottom_row = 4;
   EXPECT_EQ(validate(d), InvalidReason::kOutOfRange);
@@ -72,7 +72,7 @@ TEST(ValidationTest, DecisionBoxMustBeInsideTheFrame) {
 
 TEST(ValidationTest, LinkPercentages) {
   idl::LinkStatus l{};
-  EXPECT_EQ(validate(l), std::nullopt);
+  EXPECT_TRUE(validate(l).ok());
   l.quality_pct = 101;
   EXPECT_EQ(validate(l), InvalidReason::kOutOfRange);
   l.quality_pct = 100;
@@ -88,12 +88,12 @@ TEST(ValidationTest, LinkPercentages) {
   l.link_state = static_cast<idl::LinkState>(3);
   EXPECT_EQ(validate(l), InvalidReason::kBadEnum);
   l.link_state = idl::LinkState::kUnreachable;
-  EXPECT_EQ(validate(l), std::nullopt);
+  EXPECT_TRUE(validate(l).ok());
 }
 
 TEST(ValidationTest, SimClockRateAndPacing) {
   idl::SimClock c{};
-  EXPECT_EQ(validate(c), std::nullopt);
+  EXPECT_TRUE(validate(c).ok());
   c.rate = -1.0f;
   EXPECT_EQ(validate(c), InvalidReason::kOutOfRange);
   c.rate = kNan;

@@ -62,7 +62,7 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
       has_depth = has_depth || ch.topic == "tofpilot/depth";
     }
   }
-  if (!has_depth) throw std::invalid_argument("the file has no tofpilot/depth channel to replay");
+  if (!has_depth) throw RecordingError("the file has no tofpilot/depth channel to replay");
   if (const auto it = file.metadata.find("tofpilot.golden"); it != file.metadata.end()) {
     r.golden = true;
   }
@@ -82,7 +82,7 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
     out.clear();
     if (topic == "tofpilot/depth") {
       idl::DepthFrame f;
-      if (idl::cdr::decode(m->data, &f)) {
+      if (!idl::cdr::decode(m->data, &f).ok()) {
         ++r.undecodable;
         continue;
       }
@@ -91,7 +91,7 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
       service.on_depth(f, &out);
     } else if (topic == "tofpilot/state") {
       idl::DroneState s;
-      if (idl::cdr::decode(m->data, &s)) {
+      if (!idl::cdr::decode(m->data, &s).ok()) {
         ++r.undecodable;
         continue;
       }
@@ -103,7 +103,7 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
     } else if (topic == "tofpilot/command") {
       // The ground's take-off, land and stop; what an avoidance participant sent is the output.
       idl::Command c;
-      if (idl::cdr::decode(m->data, &c)) {
+      if (!idl::cdr::decode(m->data, &c).ok()) {
         ++r.undecodable;
         continue;
       }
@@ -111,7 +111,7 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
       service.on_command(c, &out);
     } else if (topic == "tofpilot/decision") {
       idl::AvoidanceDecision d;
-      if (idl::cdr::decode(m->data, &d)) {
+      if (!idl::cdr::decode(m->data, &d).ok()) {
         ++r.undecodable;
         continue;
       }

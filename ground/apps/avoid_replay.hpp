@@ -51,7 +51,7 @@ struct IntoAvoidReport {
   std::uint64_t undecodable = 0;                      ///< payloads skipped (malformed)
 };
 
-/// @throws std::invalid_argument when the file has no tofpilot/depth channel.
+/// @throws RecordingError when the file has no tofpilot/depth channel.
 IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions& options);
 
 }  // namespace tofpilot::ground::cli

@@ -241,20 +241,25 @@ int run_command(const CommandArgs& a, idl::CommandMode mode) {
     int failed = 0;
     double worst_ms = 0.0;
     for (const CommandOutcome& o : outcomes) {
-      failed += o.confirmed ? 0 : 1;
+      failed += o.confirmed() ? 0 : 1;
       worst_ms = std::max(worst_ms, o.latency_ms);
       if (a.json) {
         std::cout << nlohmann::ordered_json{{"drone_id", o.drone_id},
                                             {"command", verb},
-                                            {"confirmed", o.confirmed},
+                                            {"confirmed", o.confirmed()},
+                                            {"result", to_string(o.result)},
+                                            {"flight_mode",
+                                             o.flight_mode ? nlohmann::ordered_json(
+                                                                 idl::to_string(*o.flight_mode))
+                                                           : nlohmann::ordered_json(nullptr)},
                                             {"latency_ms", o.latency_ms},
                                             {"detail", o.detail}}
                          .dump()
                   << "\n";
       } else {
         std::cout << "drone " << o.drone_id << ": " << verb << " "
-                  << (o.confirmed ? "confirmed" : "NOT confirmed") << ", " << o.detail;
-        if (o.confirmed && o.latency_ms > 0.0)
+                  << (o.confirmed() ? "confirmed" : "NOT confirmed") << ", " << o.detail;
+        if (o.confirmed() && o.latency_ms > 0.0)
           std::cout << " after " << fixed(o.latency_ms, 1) << " ms";
         std::cout << "\n";
       }

@@ -344,16 +344,16 @@ Drones decode_drones(const mcap::File& f, double* t0) {
     const std::string& topic = f.channels.at(m->channel_id).topic;
     if (topic == "tofpilot/state" || topic == "tofpilot/truth") {
       idl::DroneState s;
-      if (!idl::cdr::decode(m->data, &s)) add_state(f, topic, s, &drones, t0);
+      if (idl::cdr::decode(m->data, &s).ok()) add_state(f, topic, s, &drones, t0);
     } else if (topic == "tofpilot/depth") {
       idl::DepthFrame fr;
-      if (!idl::cdr::decode(m->data, &fr)) add_depth(fr, &drones, t0);
+      if (idl::cdr::decode(m->data, &fr).ok()) add_depth(fr, &drones, t0);
     } else if (topic == "tofpilot/command") {
       idl::Command c;
-      if (!idl::cdr::decode(m->data, &c)) add_command(c, &drones);
+      if (idl::cdr::decode(m->data, &c).ok()) add_command(c, &drones);
     } else if (topic == "tofpilot/decision") {
       idl::AvoidanceDecision dec;
-      if (idl::cdr::decode(m->data, &dec)) continue;
+      if (!idl::cdr::decode(m->data, &dec).ok()) continue;
       // Decisions stand in for commands when none were recorded (an imported dataset record).
       DroneData& d = drones[dec.drone_id];
       const double t = seconds_of(dec.stamp_ns);

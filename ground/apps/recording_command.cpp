@@ -74,7 +74,7 @@ int run_record(const RecordArgs& a) {
   std::unique_ptr<Recorder> recorder;
   try {
     recorder = std::make_unique<Recorder>(o);
-  } catch (const std::invalid_argument& e) {
+  } catch (const RecordingError& e) {
     std::cerr << "error: --topics: " << e.what() << "\n";
     return kExitUsage;
   } catch (const std::exception& e) {
@@ -194,7 +194,7 @@ int run_into_avoid(const ReplayArgs& a) {
   IntoAvoidReport r;
   try {
     r = replay_into_avoid(f, o);
-  } catch (const std::invalid_argument& e) {
+  } catch (const RecordingError& e) {
     std::cerr << "error: " << a.input << ": " << e.what() << "\n";
     return kExitRuntime;
   }
@@ -395,7 +395,7 @@ int run_inspect(const InspectArgs& a) {
     first = std::min(first, m.log_time_ns);
     last = std::max(last, m.log_time_ns);
     const auto& kind = kinds.at(m.channel_id);
-    if (kind && idl::cdr::check(*kind, m.data)) ++s.bad;
+    if (kind && !idl::cdr::check(*kind, m.data).ok()) ++s.bad;
     s.times[idl::cdr::peek_drone_id(m.data).value_or(0xFFFF)].push_back(m.log_time_ns);
   }
   const double duration = f.messages.empty() ? 0.0 : static_cast<double>(last - first) * 1e-9;

@@ -20,10 +20,10 @@ using namespace tofpilot;
 template <typename Msg>
 void round_trip(std::span<const std::uint8_t> payload) {
   Msg m{};
-  if (idl::cdr::decode(payload, &m)) return;
+  if (!idl::cdr::decode(payload, &m).ok()) return;
   const std::vector<std::uint8_t> once = idl::cdr::encoded(m);
   Msg again{};
-  if (idl::cdr::decode(once, &again)) std::abort();
+  if (!idl::cdr::decode(once, &again).ok()) std::abort();
   if (idl::cdr::encoded(again) != once) std::abort();
 }
 

@@ -187,7 +187,7 @@ Recorder::Recorder(RecorderOptions options) : impl_(std::make_unique<Impl>()) {
       if (!t) {
         std::string known;
         for (const idl::TopicInfo& k : idl::kTopics) known += " " + std::string(k.name);
-        throw std::invalid_argument("unknown topic '" + name + "' (known:" + known + ")");
+        throw RecordingError("unknown topic '" + name + "' (known:" + known + ")");
       }
       selected.push_back(*t);
     }

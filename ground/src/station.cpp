@@ -299,28 +299,30 @@ bool GroundStation::wait_for_command_reader(std::chrono::milliseconds timeout) {
 
 namespace {
 
-/// Whether a state shows the effect of `mode`, and how to say so.
-std::optional<std::string> effect(idl::CommandMode mode, idl::FlightMode now) {
+/// Whether a state in flight mode `now` shows the effect of `mode`.
+bool shows_effect(idl::CommandMode mode, idl::FlightMode now) {
   switch (mode) {
-    case idl::CommandMode::kTakeOff:
-      if (is_up(now)) return std::string(idl::to_string(now));
-      break;
+    case idl::CommandMode::kTakeOff: return is_up(now);
     case idl::CommandMode::kLand:
-      if (now == idl::FlightMode::kLanding || now == idl::FlightMode::kLanded) {
-        return std::string(idl::to_string(now));
-      }
-      if (now == idl::FlightMode::kCrashed) return std::string("crashed");
-      break;
-    case idl::CommandMode::kEmergencyStop:
-      if (!is_up(now)) return std::string(idl::to_string(now));
-      break;
+      return now == idl::FlightMode::kLanding || now == idl::FlightMode::kLanded ||
+             now == idl::FlightMode::kCrashed;
+    case idl::CommandMode::kEmergencyStop: return !is_up(now);
     case idl::CommandMode::kIdle:
-    case idl::CommandMode::kVelocity: return std::string(idl::to_string(now));
+    case idl::CommandMode::kVelocity: return true;
   }
-  return std::nullopt;
+  return false;
 }
 
 }  // namespace
+
+std::string_view to_string(CommandResult r) noexcept {
+  switch (r) {
+    case CommandResult::kConfirmed: return "confirmed";
+    case CommandResult::kAlready: return "already";
+    case CommandResult::kTimedOut: return "timed_out";
+  }
+  return "?";
+}
 
 std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16_t>& targets,
                                                    idl::CommandMode mode, float height_m,
@@ -337,9 +339,11 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
       o.drone_id = id;
       const auto it = m.drones.find(id);
       if (it != m.drones.end() && it->second.state) {
-        if (const auto already = effect(mode, it->second.state->flight_mode)) {
-          o.confirmed = true;
-          o.detail = "already " + *already;
+        const idl::FlightMode now = it->second.state->flight_mode;
+        if (shows_effect(mode, now)) {
+          o.result = CommandResult::kAlready;
+          o.flight_mode = now;
+          o.detail = "already " + std::string(idl::to_string(now));
         }
         seq_before[id] = it->second.state->seq;
       }
@@ -361,7 +365,7 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
   };
   const auto send_unconfirmed = [&] {
     for (const CommandOutcome& o : out) {
-      if (!o.confirmed) send(o.drone_id);
+      if (!o.confirmed()) send(o.drone_id);
     }
   };
   const auto sent = Clock::now();
@@ -376,13 +380,15 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
   for (;;) {
     bool pending = false;
     for (CommandOutcome& o : out) {
-      if (o.confirmed) continue;
+      if (o.confirmed()) continue;
       const auto it = m.drones.find(o.drone_id);
       if (it != m.drones.end() && it->second.state &&
           (seq_before.count(o.drone_id) == 0 || it->second.state->seq != seq_before[o.drone_id])) {
-        if (const auto e = effect(mode, it->second.state->flight_mode)) {
-          o.confirmed = true;
-          o.detail = *e;
+        const idl::FlightMode now = it->second.state->flight_mode;
+        if (shows_effect(mode, now)) {
+          o.result = CommandResult::kConfirmed;
+          o.flight_mode = now;
+          o.detail = std::string(idl::to_string(now));
           const auto heard = it->second.last_heard.value_or(Clock::now());
           o.latency_ms = std::chrono::duration<double, std::milli>(heard - sent).count();
           continue;
@@ -394,7 +400,7 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
     const auto now = Clock::now();
     if (now >= deadline) {
       for (CommandOutcome& o : out) {
-        if (!o.confirmed) {
+        if (!o.confirmed()) {
           o.detail = "no state showing it within " +
                      seconds_text(std::chrono::duration<double>(timeout).count());
         }

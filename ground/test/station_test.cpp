@@ -190,15 +190,15 @@ TEST_P(GroundOverDds, EmergencyStopReachesEveryDroneAndIsConfirmedByItsState) {
   const auto outcomes = station_->command({1, 2, 3, 4, 5}, CommandMode::kEmergencyStop, 0.0f, 5s);
   ASSERT_EQ(outcomes.size(), 5u);
   for (const auto& o : outcomes) {
-    EXPECT_TRUE(o.confirmed) << "drone " << o.drone_id << ": " << o.detail;
-    EXPECT_EQ(o.detail, "crashed");
+    EXPECT_EQ(o.result, CommandResult::kConfirmed) << "drone " << o.drone_id << ": " << o.detail;
+    EXPECT_EQ(o.flight_mode, idl::FlightMode::kCrashed);
     EXPECT_GT(o.latency_ms, 0.0);
   }
   // A second stop finds them already down and says so instead of timing anything.
   const auto again = station_->command({3}, CommandMode::kEmergencyStop, 0.0f, 1s);
   ASSERT_EQ(again.size(), 1u);
-  EXPECT_TRUE(again[0].confirmed);
-  EXPECT_EQ(again[0].detail, "already crashed");
+  EXPECT_EQ(again[0].result, CommandResult::kAlready);
+  EXPECT_EQ(again[0].flight_mode, idl::FlightMode::kCrashed);
 }
 
 TEST_P(GroundOverDds, ACommandNobodyObeysIsReportedUnconfirmed) {
@@ -207,12 +207,14 @@ TEST_P(GroundOverDds, ACommandNobodyObeysIsReportedUnconfirmed) {
   // Drone 1 never takes off again in this peer: a take-off of a flying drone is "already".
   auto out = station_->command({1}, CommandMode::kTakeOff, 0.5f, 1s);
   ASSERT_EQ(out.size(), 1u);
-  EXPECT_EQ(out[0].detail, "already flying");
+  EXPECT_EQ(out[0].result, CommandResult::kAlready);
+  EXPECT_EQ(out[0].flight_mode, idl::FlightMode::kFlying);
   // Drone 9 does not exist: no state shows anything.
   out = station_->command({9}, CommandMode::kLand, 0.0f, 300ms);
   ASSERT_EQ(out.size(), 1u);
-  EXPECT_FALSE(out[0].confirmed);
-  EXPECT_NE(out[0].detail.find("no state"), std::string::npos) << out[0].detail;
+  EXPECT_EQ(out[0].result, CommandResult::kTimedOut);
+  EXPECT_FALSE(out[0].confirmed());
+  EXPECT_EQ(out[0].flight_mode, std::nullopt);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVendorPairs, GroundOverDds, dds::testing::all_vendor_pairs(),

@@ -17,6 +17,8 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include "tofpilot/host/error.hpp"
+
 namespace tofpilot::host {
 namespace {
 
@@ -53,8 +55,8 @@ ChildProcess::ChildProcess(const std::filesystem::path& program, const std::stri
   const std::string path = program.string();
   pid_ = fork();
   if (pid_ < 0) {
-    throw std::runtime_error("cannot start `" + argv0 + (args.empty() ? "" : " " + args.front()) +
-                             "`: " + std::strerror(errno));
+    throw Error("cannot start `" + argv0 + (args.empty() ? "" : " " + args.front()) +
+                "`: " + std::strerror(errno));
   }
   if (pid_ == 0) {
     redirect_or_exit("/dev/null", STDIN_FILENO, O_RDONLY);

@@ -82,13 +82,13 @@ class In {
     return true;
   }
   // Up to 3 bytes of padding may follow the last field (XCDR2 marks them in the options).
-  std::optional<DecodeError> finish() const {
+  Outcome<DecodeError> finish() const {
     if (p_.size() - pos_ > 3) {
       return DecodeError{pos_, std::to_string(p_.size() - pos_) +
                                    " unexpected bytes after the last field (payload of " +
                                    std::to_string(p_.size()) + " bytes)"};
     }
-    return std::nullopt;
+    return {};
   }
   [[nodiscard]] const DecodeError& error() const { return error_; }
 
@@ -102,8 +102,8 @@ class In {
 
 }  // namespace
 
-std::optional<DecodeError> check_header(std::span<const std::uint8_t> payload,
-                                        Representation* representation) {
+Outcome<DecodeError> check_header(std::span<const std::uint8_t> payload,
+                                  Representation* representation) {
   if (payload.size() < kEncapsulationBytes) {
     return DecodeError{0, "payload of " + std::to_string(payload.size()) +
                               " bytes is shorter than the 4-byte encapsulation header"};
@@ -113,9 +113,7 @@ std::optional<DecodeError> check_header(std::span<const std::uint8_t> payload,
     case Representation::kCdrBe:
     case Representation::kCdrLe:
     case Representation::kCdr2Be:
-    case Representation::kCdr2Le:
-      *representation = static_cast<Representation>(id);
-      return std::nullopt;
+    case Representation::kCdr2Le: *representation = static_cast<Representation>(id); return {};
   }
   char hex[8];
   std::snprintf(hex, sizeof hex, "0x%04x", id);
@@ -126,7 +124,9 @@ std::optional<DecodeError> check_header(std::span<const std::uint8_t> payload,
 
 std::optional<std::uint16_t> peek_drone_id(std::span<const std::uint8_t> payload) noexcept {
   Representation r{};
-  if (payload.size() < kEncapsulationBytes + 2 || check_header(payload, &r)) return std::nullopt;
+  if (payload.size() < kEncapsulationBytes + 2 || !check_header(payload, &r).ok()) {
+    return std::nullopt;
+  }
   const bool big = r == Representation::kCdrBe || r == Representation::kCdr2Be;
   return static_cast<std::uint16_t>(big ? (payload[4] << 8) | payload[5]
                                         : (payload[5] << 8) | payload[4]);
@@ -147,21 +147,21 @@ std::optional<std::uint16_t> peek_drone_id(std::span<const std::uint8_t> payload
 #define TOFPILOT_CDR_DEC_ARRAY(type, name, size) \
   for (type & v : msg->name)                     \
     if (!in.get(&v, #name)) return in.error();
-#define TOFPILOT_CDR_DEFINE(Name, snake, FIELDS)                                        \
-  void encode(const Name& msg, std::vector<std::uint8_t>* payload) {                    \
-    Out out(payload);                                                                   \
-    FIELDS(TOFPILOT_CDR_ENC_FIELD, TOFPILOT_CDR_ENC_ENUM, TOFPILOT_CDR_ENC_ARRAY)       \
-  }                                                                                     \
-  std::optional<DecodeError> decode(std::span<const std::uint8_t> payload, Name* msg) { \
-    Representation r{};                                                                 \
-    if (auto e = check_header(payload, &r)) return e;                                   \
-    In in(payload, r);                                                                  \
-    FIELDS(TOFPILOT_CDR_DEC_FIELD, TOFPILOT_CDR_DEC_ENUM, TOFPILOT_CDR_DEC_ARRAY)       \
-    return in.finish();                                                                 \
+#define TOFPILOT_CDR_DEFINE(Name, snake, FIELDS)                                  \
+  void encode(const Name& msg, std::vector<std::uint8_t>* payload) {              \
+    Out out(payload);                                                             \
+    FIELDS(TOFPILOT_CDR_ENC_FIELD, TOFPILOT_CDR_ENC_ENUM, TOFPILOT_CDR_ENC_ARRAY) \
+  }                                                                               \
+  Outcome<DecodeError> decode(std::span<const std::uint8_t> payload, Name* msg) { \
+    Representation r{};                                                           \
+    if (auto h = check_header(payload, &r); !h.ok()) return h;                    \
+    In in(payload, r);                                                            \
+    FIELDS(TOFPILOT_CDR_DEC_FIELD, TOFPILOT_CDR_DEC_ENUM, TOFPILOT_CDR_DEC_ARRAY) \
+    return in.finish();                                                           \
   }
 TOFPILOT_MESSAGES(TOFPILOT_CDR_DEFINE)
 
-std::optional<DecodeError> check(MessageKind kind, std::span<const std::uint8_t> payload) {
+Outcome<DecodeError> check(MessageKind kind, std::span<const std::uint8_t> payload) {
   switch (kind) {
 #define TOFPILOT_CDR_CHECK(Name, snake, FIELDS) \
   case MessageKind::k##Name: {                  \

@@ -57,12 +57,12 @@ TEST(Cdr, EveryMessageRoundTrips) {
     f.nb_target[i] = static_cast<std::uint8_t>(i % 2);
   }
   DepthFrame g;
-  ASSERT_FALSE(decode(encoded(f), &g));
+  ASSERT_TRUE(decode(encoded(f), &g).ok());
   EXPECT_EQ(g, f);
   EXPECT_EQ(encoded(f).size(), max_encoded_size(MessageKind::kDepthFrame));
 
   Command c;
-  ASSERT_FALSE(decode(encoded(sample_command()), &c));
+  ASSERT_TRUE(decode(encoded(sample_command()), &c).ok());
   EXPECT_EQ(c, sample_command());
 
   AvoidanceDecision d;
@@ -73,7 +73,7 @@ TEST(Cdr, EveryMessageRoundTrips) {
   d.stamp_ns = 99;
   d.sp_yaw_rate_dps = -12.5F;
   AvoidanceDecision e;
-  ASSERT_FALSE(decode(encoded(d), &e));
+  ASSERT_TRUE(decode(encoded(d), &e).ok());
   EXPECT_EQ(e, d);
 }
 
@@ -88,7 +88,7 @@ TEST(Cdr, ReadsXcdr2AndBigEndian) {
                                   0x05, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // wall 5
                                   0x00, 0x00, 0x00, 0x40};                         // rate 2.0
   SimClock s;
-  ASSERT_FALSE(decode(le, &s));
+  ASSERT_TRUE(decode(le, &s).ok());
   EXPECT_EQ(s.pacing, ClockPacing::kPaced);
   EXPECT_EQ(s.drone_count, 4);
   EXPECT_EQ(s.seq, 42U);
@@ -109,7 +109,7 @@ TEST(Cdr, ReadsXcdr2AndBigEndian) {
   swap(20, 8);
   for (std::ptrdiff_t at = 28; at < 44; at += 4) swap(at, 4);
   Command c;
-  ASSERT_FALSE(decode(be, &c));
+  ASSERT_TRUE(decode(be, &c).ok());
   EXPECT_EQ(c, sample_command());
   EXPECT_EQ(peek_drone_id(be), 0x0102);
 }
@@ -119,38 +119,41 @@ TEST(Cdr, MalformedPayloadsAreRefusedWithTheOffset) {
   const std::vector<std::uint8_t> good = encoded(sample_command());
 
   auto e = decode(std::span(good).first(3), &c);
-  ASSERT_TRUE(e);
-  EXPECT_EQ(e->offset, 0U);
-  EXPECT_NE(e->what.find("shorter than the 4-byte encapsulation header"), std::string::npos);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().offset, 0U);
+  EXPECT_NE(e.error().what.find("shorter than the 4-byte encapsulation header"), std::string::npos);
 
   e = decode(std::span(good).first(30), &c);
-  ASSERT_TRUE(e);
-  EXPECT_NE(e->what.find("payload ends inside field 'vx_mps'"), std::string::npos) << e->what;
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().what.find("payload ends inside field 'vx_mps'"), std::string::npos)
+      << e.error().what;
 
   std::vector<std::uint8_t> bad = good;
   bad[1] = 0x09;  // D_CDR2_LE (appendable): not one of ours
   e = decode(bad, &c);
-  ASSERT_TRUE(e);
-  EXPECT_NE(e->what.find("unsupported encapsulation 0x0009"), std::string::npos) << e->what;
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().what.find("unsupported encapsulation 0x0009"), std::string::npos)
+      << e.error().what;
 
   bad = good;
   bad.resize(bad.size() + 8);
   e = decode(bad, &c);
-  ASSERT_TRUE(e);
-  EXPECT_EQ(e->offset, 44U);
-  EXPECT_NE(e->what.find("8 unexpected bytes"), std::string::npos) << e->what;
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().offset, 44U);
+  EXPECT_NE(e.error().what.find("8 unexpected bytes"), std::string::npos) << e.error().what;
 
   bad = good;
   bad.resize(bad.size() + 3);  // padding is allowed
-  EXPECT_FALSE(decode(bad, &c));
+  EXPECT_TRUE(decode(bad, &c).ok());
 
   AvoidanceDecision d;
   std::vector<std::uint8_t> dp = encoded(d);
   dp[4 + 4] = 7;  // has_target: not a boolean
   e = decode(dp, &d);
-  ASSERT_TRUE(e);
-  EXPECT_EQ(e->offset, 8U);
-  EXPECT_NE(e->what.find("boolean field 'has_target' holds 7"), std::string::npos) << e->what;
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().offset, 8U);
+  EXPECT_NE(e.error().what.find("boolean field 'has_target' holds 7"), std::string::npos)
+      << e.error().what;
 
   EXPECT_FALSE(peek_drone_id(std::span(good).first(5)));
 }

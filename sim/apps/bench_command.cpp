@@ -5,13 +5,17 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
+
+#include "sim_cli.hpp"
 
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/runner.hpp"
 #include "tofpilot/sim/world_types.hpp"
 
 namespace tofpilot::sim::cli {
+namespace {
 
 int run_bench(double sim_seconds, const std::string& world_name) {
   World world;
@@ -75,6 +79,24 @@ int run_bench(double sim_seconds, const std::string& world_name) {
               us_per_drone_s[1] / us_per_drone_s[0], us_per_drone_s[2] / us_per_drone_s[0]);
   std::printf("sim realtime factor: n1=%.0f n10=%.0f n100=%.1f\n", factor[0], factor[1], factor[2]);
   return 0;
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App* sim, int* exit_code) {
+  auto bench_seconds = std::make_shared<double>(60.0);
+  auto bench_world = std::make_shared<std::string>("hall");
+  CLI::App* bench =
+      sim->add_subcommand("bench",
+                          "Real-time factor for 1, 10 and 100 drones on one core. Last line:\n"
+                          "  sim realtime factor: n1=<x> n10=<x> n100=<x>");
+  bench->add_option("--seconds", *bench_seconds, "Simulated seconds per drone count")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
+  bench->add_option("--world", *bench_world, "World (needs 100 spawns)")->capture_default_str();
+  bench->callback([bench_seconds, bench_world, exit_code] {
+    *exit_code = run_bench(*bench_seconds, *bench_world);
+  });
 }
 
 }  // namespace tofpilot::sim::cli

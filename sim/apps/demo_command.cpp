@@ -68,115 +68,159 @@ std::string slurp(const std::string& path) {
   return s.str();
 }
 
-int run_demo(const DemoArgs& a) {
-  World world;
+/// The three command lines and where their output goes.
+struct DemoPlan {
+  std::string world_name;
+  std::string out;   // the --out directory
+  std::string plot;  // the floor plan sim serve writes
+  double rate = 0.0;
+  bool lockstep = true;
+  double flight_s = 0.0;
+  std::vector<std::string> avoid_args, sim_args, monitor_args;
+};
+
+DemoPlan plan_demo(const DemoArgs& a, const World& world) {
+  DemoPlan p;
+  p.world_name = world.name;
+  p.out = a.out;
+  p.plot = p.out + "/" + std::filesystem::path(a.world).stem().string() + ".svg";
+  p.rate = a.realtime ? 1.0 : a.rate;
+  p.lockstep = p.rate <= 0.0;
+  p.flight_s = std::isnan(a.duration) ? world.run.duration_s : a.duration;
+  const std::vector<std::string> dds = {"--domain", std::to_string(a.domain)};
+  p.avoid_args = {"avoid",
+                  "--dds",
+                  a.avoid_dds.empty() ? a.dds : a.avoid_dds,
+                  "--vmax",
+                  num(world.run.vmax_mps),
+                  "--cruise-height",
+                  num(world.run.cruise_height_m),
+                  "--steering",
+                  world.run.steering ? "on" : "off",
+                  "--flight-time",
+                  num(p.flight_s)};
+  if (p.lockstep) p.avoid_args.emplace_back("--lockstep");
+  p.avoid_args.insert(p.avoid_args.end(), {"--swarm-guard", a.swarm_guard});
+  p.avoid_args.insert(p.avoid_args.end(), dds.begin(), dds.end());
+  p.sim_args = {"sim",           "serve",
+                "--world",       a.world,
+                "--drones",      std::to_string(a.drones),
+                "--seed",        std::to_string(a.seed),
+                "--duration",    num(p.flight_s),
+                "--dds",         a.dds,
+                "--plot",        p.plot,
+                "--positioning", a.positioning};
+  if (!p.lockstep) p.sim_args.insert(p.sim_args.end(), {"--rate", num(p.rate)});
+  p.sim_args.insert(p.sim_args.end(), dds.begin(), dds.end());
+  const bool tty = isatty(STDOUT_FILENO) != 0;
+  p.monitor_args = {"ground", "monitor", "--dds", a.dds, "--interval", tty ? "0.5" : "10"};
+  p.monitor_args.insert(p.monitor_args.end(), dds.begin(), dds.end());
+  return p;
+}
+
+/// The world, the drone count and the output directory, or the usage error said.
+bool check_demo_args(const DemoArgs& a, World* world) {
   try {
-    world = load_world(a.world);
+    *world = load_world(a.world);
   } catch (const WorldError& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return 2;
+    return false;
   }
-  if (a.drones > static_cast<int>(world.spawns.size())) {
-    std::cerr << "error: --drones " << a.drones << ": world " << world.name << " has "
-              << world.spawns.size() << " spawn point(s)\n";
-    return 2;
+  if (a.drones > static_cast<int>(world->spawns.size())) {
+    std::cerr << "error: --drones " << a.drones << ": world " << world->name << " has "
+              << world->spawns.size() << " spawn point(s)\n";
+    return false;
   }
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (ec) {
     std::cerr << "error: --out " << a.out << ": " << ec.message() << "\n";
-    return 2;
+    return false;
   }
-  const std::string out = a.out;
-  const std::string name = std::filesystem::path(a.world).stem().string();
-  const std::string plot = out + "/" + name + ".svg";
-  const double rate = a.realtime ? 1.0 : a.rate;
-  const bool lockstep = rate <= 0.0;
-  const double flight_s = std::isnan(a.duration) ? world.run.duration_s : a.duration;
-  const std::vector<std::string> dds = {"--domain", std::to_string(a.domain)};
+  return true;
+}
 
-  std::vector<std::string> avoid_args = {"avoid",
-                                         "--dds",
-                                         a.avoid_dds.empty() ? a.dds : a.avoid_dds,
-                                         "--vmax",
-                                         num(world.run.vmax_mps),
-                                         "--cruise-height",
-                                         num(world.run.cruise_height_m),
-                                         "--steering",
-                                         world.run.steering ? "on" : "off",
-                                         "--flight-time",
-                                         num(flight_s)};
-  if (lockstep) avoid_args.emplace_back("--lockstep");
-  avoid_args.emplace_back("--swarm-guard");
-  avoid_args.push_back(a.swarm_guard);
-  avoid_args.insert(avoid_args.end(), dds.begin(), dds.end());
-  std::vector<std::string> sim_args = {"sim",        "serve",
-                                       "--world",    a.world,
-                                       "--drones",   std::to_string(a.drones),
-                                       "--seed",     std::to_string(a.seed),
-                                       "--duration", num(flight_s),
-                                       "--dds",      a.dds,
-                                       "--plot",     plot};
-  sim_args.emplace_back("--positioning");
-  sim_args.push_back(a.positioning);
-  if (!lockstep) {
-    sim_args.emplace_back("--rate");
-    sim_args.push_back(num(rate));
-  }
-  sim_args.insert(sim_args.end(), dds.begin(), dds.end());
-  const bool tty = isatty(STDOUT_FILENO) != 0;
-  std::vector<std::string> monitor_args = {"ground", "monitor",    "--dds",
-                                           a.dds,    "--interval", tty ? "0.5" : "10"};
-  monitor_args.insert(monitor_args.end(), dds.begin(), dds.end());
-
+void print_banner(const DemoArgs& a, const DemoPlan& p) {
   std::cout
-      << "tofpilot demo: world " << world.name << ", " << a.drones << " drone(s), "
-      << (lockstep ? std::string("lockstep (as fast as the participants answer)")
-                   : num(rate) + "x real time")
-      << ", flight time " << num(flight_s) << " s; DDS " << a.dds
+      << "tofpilot demo: world " << p.world_name << ", " << a.drones << " drone(s), "
+      << (p.lockstep ? std::string("lockstep (as fast as the participants answer)")
+                     : num(p.rate) + "x real time")
+      << ", flight time " << num(p.flight_s) << " s; DDS " << a.dds
       << (a.avoid_dds.empty() || a.avoid_dds == a.dds ? "" : " (avoid on " + a.avoid_dds + ")")
       << ", domain " << a.domain << ", loopback only\n"
       << "  processes: tofpilot sim serve | tofpilot avoid | tofpilot ground monitor; logs in "
-      << out << "/\n"
+      << p.out << "/\n"
       << std::flush;
+}
 
-  const std::atomic<bool>& stop = host::catch_stop_signals();
-
+/// avoid, the monitor (unless --no-monitor), then the simulator last (it starts the flight).
+/// @throws tofpilot::Error when a process cannot be created.
+std::vector<Child> start_participants(const DemoArgs& a, const DemoPlan& p) {
+  const std::string& out = p.out;
+  std::error_code ec;
   for (const char* f : {"/avoid.log", "/ground.log", "/sim.log", "/summary.txt"}) {
     std::filesystem::remove(out + f, ec);  // fresh logs (children append)
   }
   std::vector<Child> children;
   try {
-    children.push_back(
-        {"avoid", host::ChildProcess::self(avoid_args, {out + "/avoid.log", out + "/avoid.log"})});
+    children.push_back({"avoid", host::ChildProcess::self(
+                                     p.avoid_args, {out + "/avoid.log", out + "/avoid.log"})});
     if (!a.no_monitor) {
       children.push_back(
-          {"ground", host::ChildProcess::self(monitor_args, {"", out + "/ground.log"})});
+          {"ground", host::ChildProcess::self(p.monitor_args, {"", out + "/ground.log"})});
     }
     children.push_back(
-        {"sim", host::ChildProcess::self(sim_args, {out + "/summary.txt", out + "/sim.log"})});
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    for (auto& c : children) c.process.stop(std::chrono::milliseconds(3000));
-    return 1;
+        {"sim", host::ChildProcess::self(p.sim_args, {out + "/summary.txt", out + "/sim.log"})});
+  } catch (...) {
+    for (auto& c : children) c.process.stop(std::chrono::milliseconds(3000));  // cleanly
+    throw;
   }
+  return children;
+}
+
+/// Until the simulator (the last child) finishes, another child dies, or Ctrl-C; true if one
+/// ended before the flight did.
+bool wait_for_flight(std::vector<Child>& children, const std::atomic<bool>& stop) {
   Child& sim = children.back();
-  // Until the simulator finishes, a child dies, or Ctrl-C.
-  bool early_exit = false;
   while (!stop) {
-    if (!sim.process.running()) break;
+    if (!sim.process.running()) return false;
     for (auto& c : children) {
-      if (&c != &sim && !c.process.running()) early_exit = true;
+      if (&c != &sim && !c.process.running()) return true;
     }
-    if (early_exit) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  const int stop_signal = host::stop_signal();
-  // The simulator first (it prints the summary and the plot), then the others.
+  return false;
+}
+
+/// The simulator first (it prints the summary and the plot), then the others; false if one had
+/// to be killed.
+bool stop_participants(std::vector<Child>& children) {
+  Child& sim = children.back();
   bool all_clean = sim.process.stop(std::chrono::milliseconds(10000));
   for (auto& c : children) {
     if (&c != &sim) all_clean = c.process.stop(std::chrono::milliseconds(5000)) && all_clean;
   }
+  return all_clean;
+}
+
+int run_demo(const DemoArgs& a) {
+  World world;
+  if (!check_demo_args(a, &world)) return host::kExitUsage;
+  const DemoPlan plan = plan_demo(a, world);
+  print_banner(a, plan);
+  const std::atomic<bool>& stop = host::catch_stop_signals();
+  std::vector<Child> children;
+  try {
+    children = start_participants(a, plan);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return host::kExitRuntime;
+  }
+  const bool early_exit = wait_for_flight(children, stop);
+  const int stop_signal = host::stop_signal();
+  const bool all_clean = stop_participants(children);
+
+  const std::string& out = plan.out;
   std::cout << "\n" << slurp(out + "/summary.txt");
   bool ok = true;
   for (const auto& c : children) {
@@ -188,7 +232,7 @@ int run_demo(const DemoArgs& a) {
     }
   }
   if (!all_clean) std::cout << "! a participant did not stop within its grace time: killed\n";
-  if (std::filesystem::exists(plot)) std::cout << "plot: " << plot << "\n";
+  if (std::filesystem::exists(plan.plot)) std::cout << "plot: " << plan.plot << "\n";
   std::cout << "logs: " << out << "/sim.log, " << out << "/avoid.log"
             << (a.no_monitor ? "" : ", " + out + "/ground.log") << "\n";
   if (stop_signal != 0) {
@@ -197,7 +241,7 @@ int run_demo(const DemoArgs& a) {
     return host::exit_code_for_signal(stop_signal);
   }
   if (early_exit) std::cout << "! a participant ended before the flight did\n";
-  return ok && !early_exit ? 0 : 1;
+  return ok && !early_exit ? 0 : host::kExitRuntime;
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tofpilot/sim/config_error.hpp"
+
 namespace tofpilot::sim {
 namespace {
 
@@ -68,7 +70,7 @@ double DroneModel::battery_v() const noexcept {
 void DroneModel::validate(const DroneParams& p) {
   auto positive = [](double v, const char* field) {
     if (!(v > 0.0) || !std::isfinite(v)) {
-      throw std::invalid_argument(std::string("drone.") + field + ": must be positive");
+      throw ConfigError(std::string("drone.") + field + ": must be positive");
     }
   };
   positive(p.body_radius_m, "body_radius_m");
@@ -87,11 +89,11 @@ void DroneModel::validate(const DroneParams& p) {
   positive(p.drift_tau_s, "drift_tau_s");
   positive(p.hover_to_low_voltage_s, "hover_to_low_voltage_s");
   if (!(p.motors_off_timeout_s > p.hold_timeout_s)) {
-    throw std::invalid_argument("drone.motors_off_timeout_s: must exceed hold_timeout_s");
+    throw ConfigError("drone.motors_off_timeout_s: must exceed hold_timeout_s");
   }
   if (!(p.level_drag_per_s >= 0.0) || !(p.drift_sigma_mps >= 0.0) || !(p.brake_error_gain >= 0.0) ||
       !(p.velocity_noise_mps >= 0.0)) {
-    throw std::invalid_argument("drone: drag, drift, error gain and noise must not be negative");
+    throw ConfigError("drone: drag, drift, error gain and noise must not be negative");
   }
 }
 

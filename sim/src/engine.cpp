@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "tofpilot/sim/config_error.hpp"
+
 namespace tofpilot::sim {
 namespace {
 
@@ -58,9 +60,11 @@ struct DroneRecord {
   double stop_distance_m = kInf;
   Vec2 last_position{};
   Vec2 last_estimate{};
-  std::string landing_reason;
+  LandingReason landing_reason = LandingReason::kNone;
+  CrashKind crash_kind = CrashKind::kNone;
+  Material crash_material = Material::kBrown;
+  std::string crash_with;
   std::string crash_cause;
-  std::string crash_kind;
   double crash_s = 0.0;
   Vec2 crash_position{};
   std::vector<std::string> regions;
@@ -75,7 +79,7 @@ struct DroneRecord {
 
 void SimConfig::validate(const World& world) const {
   auto fail = [](const std::string& field, const std::string& why) {
-    throw std::invalid_argument(field + ": " + why);
+    throw ConfigError(field + ": " + why);
   };
   if (drones < 1) fail("drones", "must be at least 1");
   if (world.spawns.empty()) fail("world.spawns", "the world has no spawn");
@@ -267,10 +271,11 @@ struct Simulation::Impl {
     }
   }
 
-  void crash(DroneRecord& d, std::string cause, std::string kind) {
+  void crash(DroneRecord& d, CrashKind kind, std::string with, std::string cause) {
     d.model.crash();
+    d.crash_kind = kind;
+    d.crash_with = std::move(with);
     d.crash_cause = std::move(cause);
-    d.crash_kind = std::move(kind);
     d.crash_s = now_s();
     d.crash_position = {d.model.truth().position.x, d.model.truth().position.y};
     d.track.crash_position = d.crash_position;
@@ -290,12 +295,13 @@ struct Simulation::Impl {
       if (c.obstacle >= 0) d.min_clearance_m = std::min(d.min_clearance_m, c.distance_m);
       if (c.obstacle >= 0 && c.distance_m <= 0.0) {
         const Obstacle& ob = world.obstacles[static_cast<std::size_t>(c.obstacle)];
-        crash(d, "obstacle " + quoted(ob.name) + " (" + std::string(to_string(ob.material)) + ")",
-              std::string(to_string(ob.material)));
+        d.crash_material = ob.material;
+        crash(d, CrashKind::kObstacle, ob.name,
+              "obstacle " + quoted(ob.name) + " (" + std::string(to_string(ob.material)) + ")");
         continue;
       }
       if (world.ceiling_z_m && z1 >= *world.ceiling_z_m) {
-        crash(d, "ceiling", "ceiling");
+        crash(d, CrashKind::kCeiling, "", "ceiling");
         continue;
       }
       for (std::size_t i = 0; i < people.size(); ++i) {
@@ -304,7 +310,7 @@ struct Simulation::Impl {
         const double gap = norm(people[i].position - p) - spec.radius_m - r;
         d.min_clearance_m = std::min(d.min_clearance_m, gap);
         if (gap <= 0.0) {
-          crash(d, "person " + quoted(spec.name), "person");
+          crash(d, CrashKind::kPerson, spec.name, "person " + quoted(spec.name));
           break;
         }
       }
@@ -344,8 +350,12 @@ struct Simulation::Impl {
             if (a.model.airborne()) a.min_clearance_m = std::min(a.min_clearance_m, gap);
             if (b.model.airborne()) b.min_clearance_m = std::min(b.min_clearance_m, gap);
             if (gap <= 0.0 && config.drone_collisions) {
-              if (a.model.airborne()) crash(a, "drone " + std::to_string(b.id), "drone");
-              if (b.model.airborne()) crash(b, "drone " + std::to_string(a.id), "drone");
+              if (a.model.airborne()) {
+                crash(a, CrashKind::kDrone, std::to_string(b.id), "drone " + std::to_string(b.id));
+              }
+              if (b.model.airborne()) {
+                crash(b, CrashKind::kDrone, std::to_string(a.id), "drone " + std::to_string(a.id));
+              }
             }
           }
         }
@@ -394,8 +404,32 @@ struct Simulation::Impl {
     const std::uint64_t tick = tick_count;
     const double now = now_s();
     move_people();
+    collect_uplinks(tick);
+    commands.clear();
+    // Every tick, with or without news: a free-running transport can deliver commands that
+    // arrived in between (a ground station's land or stop).
+    if (controller) controller->exchange(now_ns(), uplinks, &commands);
+    for (const idl::Command& cmd : commands) apply_command(cmd, now);
+    for (auto& dp : drones) move_drone(*dp, now);
+    check_collisions();
+    ++tick_count;
+    for (auto& dp : drones) {
+      DroneRecord& d = *dp;
+      if (tick % ticks_per_sample == 0 || (d.took_off && !d.down && !d.model.airborne())) sample(d);
+      if (d.took_off && !d.down && !d.model.airborne()) {
+        d.down = true;
+        d.end_s = now_s();
+      }
+    }
+    // Over when every drone is down and has said so in a state (subscribers see it landed).
+    bool all_down = true;
+    for (const auto& dp : drones) all_down = all_down && dp->down && dp->down_reported;
+    if (all_down || tick_count >= max_ticks) finished = true;
+    return !finished;
+  }
 
-    // Sensor and state schedules.
+  /// The sensor and state schedules of this tick: what each drone sends the controller.
+  void collect_uplinks(std::uint64_t tick) {
     uplinks.clear();
     for (std::size_t i = 0; i < drones.size(); ++i) {
       DroneRecord& d = *drones[i];
@@ -434,95 +468,77 @@ struct Simulation::Impl {
       }
       if (up.depth || up.state) uplinks.push_back(up);
     }
+  }
 
-    commands.clear();
-    // Every tick, with or without news: a free-running transport can deliver commands that
-    // arrived in between (a ground station's land or stop).
-    if (controller) controller->exchange(now_ns(), uplinks, &commands);
-    for (const idl::Command& cmd : commands) {
-      const auto it = id_to_index.find(cmd.drone_id);
-      if (it == id_to_index.end()) continue;  // not ours: ignored, like a radio would
-      DroneRecord& d = *drones[static_cast<std::size_t>(it->second)];
-      ++d.commands;
-      const idl::CommandMode mode = cmd.mode;
-      if (mode == idl::CommandMode::kVelocity && d.first_setpoint_s < 0.0) d.first_setpoint_s = now;
-      if (mode == idl::CommandMode::kLand && d.model.airborne() &&
-          d.model.phase() != DronePhase::kLanding && d.model.phase() != DronePhase::kFalling) {
-        if (d.model.battery_v() < config.drone.low_voltage_v) {
-          d.landing_reason = "battery_low";
-        } else if (cmd.source_id == 0) {
-          d.landing_reason = "ground_command";
-        } else if (config.flight_time_s > 0.0 && d.first_setpoint_s >= 0.0 &&
-                   now - d.first_setpoint_s >= config.flight_time_s - 0.5) {
-          d.landing_reason = "flight_timer";
-        } else {
-          d.landing_reason = "land_command";
-        }
-      }
-      if (mode == idl::CommandMode::kEmergencyStop && d.model.airborne()) {
-        d.landing_reason = "emergency_stop";
-      }
-      d.model.apply(cmd, now);
-    }
-
-    for (auto& dp : drones) {
-      DroneRecord& d = *dp;
-      const bool was_airborne = d.model.airborne();
-      const DronePhase before = d.model.phase();
-      bool near_wall = false;
-      if (was_airborne) {
-        const DroneTruth& t = d.model.truth();
-        const Clearance c =
-            scene.clearance({t.position.x, t.position.y}, config.drone.body_radius_m,
-                            t.position.z - 1.0, t.position.z + 1.0, config.drone.near_wall_m);
-        near_wall = c.obstacle >= 0 && c.distance_m < config.drone.near_wall_m;
-      }
-      d.model.step(dt_s, now + dt_s, near_wall);
-      if (!d.took_off && d.model.airborne()) {
-        d.took_off = true;
-        d.takeoff_s = now;
-      }
-      if (was_airborne) {
-        const DroneTruth& t = d.model.truth();
-        const Vec2 p{t.position.x, t.position.y};
-        d.distance_m += norm(p - d.last_position);
-        const Vec2 est = d.model.estimated_position();
-        d.distance_estimate_m += norm(est - d.last_estimate);
-        d.max_speed_mps = std::max(d.max_speed_mps, norm(t.velocity_mps));
-      }
-      d.last_position = {d.model.truth().position.x, d.model.truth().position.y};
-      d.last_estimate = d.model.estimated_position();
-      if (before != DronePhase::kLanded && d.model.phase() == DronePhase::kLanded && d.took_off) {
-        const double fall_m = d.model.fall_height_m();
-        if (d.model.landing_cause() == LandingCause::kWatchdog && fall_m > kSafeDropM) {
-          // The motors stopped in the air: the drone fell, it did not land.
-          char cause[96];
-          std::snprintf(cause, sizeof cause,
-                        "fall: the commander watchdog stopped the motors %.2f m up", fall_m);
-          crash(d, cause, "fall");
-          continue;
-        }
-        if (d.model.landing_cause() == LandingCause::kWatchdog) d.landing_reason = "watchdog";
-        if (d.landing_reason.empty()) d.landing_reason = "land_command";
-        d.track.land_position = d.last_position;
+  /// One command for one of our drones, and why it will land if it says land.
+  void apply_command(const idl::Command& cmd, double now) {
+    const auto it = id_to_index.find(cmd.drone_id);
+    if (it == id_to_index.end()) return;  // not ours: ignored, like a radio would
+    DroneRecord& d = *drones[static_cast<std::size_t>(it->second)];
+    ++d.commands;
+    const idl::CommandMode mode = cmd.mode;
+    if (mode == idl::CommandMode::kVelocity && d.first_setpoint_s < 0.0) d.first_setpoint_s = now;
+    if (mode == idl::CommandMode::kLand && d.model.airborne() &&
+        d.model.phase() != DronePhase::kLanding && d.model.phase() != DronePhase::kFalling) {
+      if (d.model.battery_v() < config.drone.low_voltage_v) {
+        d.landing_reason = LandingReason::kBatteryLow;
+      } else if (cmd.source_id == 0) {
+        d.landing_reason = LandingReason::kGroundCommand;
+      } else if (config.flight_time_s > 0.0 && d.first_setpoint_s >= 0.0 &&
+                 now - d.first_setpoint_s >= config.flight_time_s - 0.5) {
+        d.landing_reason = LandingReason::kFlightTimer;
+      } else {
+        d.landing_reason = LandingReason::kLandCommand;
       }
     }
-    check_collisions();
-
-    ++tick_count;
-    for (auto& dp : drones) {
-      DroneRecord& d = *dp;
-      if (tick % ticks_per_sample == 0 || (d.took_off && !d.down && !d.model.airborne())) sample(d);
-      if (d.took_off && !d.down && !d.model.airborne()) {
-        d.down = true;
-        d.end_s = now_s();
-      }
+    if (mode == idl::CommandMode::kEmergencyStop && d.model.airborne()) {
+      d.landing_reason = LandingReason::kEmergencyStop;
     }
-    // Over when every drone is down and has said so in a state (subscribers see it landed).
-    bool all_down = true;
-    for (const auto& dp : drones) all_down = all_down && dp->down && dp->down_reported;
-    if (all_down || tick_count >= max_ticks) finished = true;
-    return !finished;
+    d.model.apply(cmd, now);
+  }
+
+  /// One tick of a drone's flight, its distance metrics, and a touch-down: landed, or fallen.
+  void move_drone(DroneRecord& d, double now) {
+    const bool was_airborne = d.model.airborne();
+    const DronePhase before = d.model.phase();
+    bool near_wall = false;
+    if (was_airborne) {
+      const DroneTruth& t = d.model.truth();
+      const Clearance c =
+          scene.clearance({t.position.x, t.position.y}, config.drone.body_radius_m,
+                          t.position.z - 1.0, t.position.z + 1.0, config.drone.near_wall_m);
+      near_wall = c.obstacle >= 0 && c.distance_m < config.drone.near_wall_m;
+    }
+    d.model.step(dt_s, now + dt_s, near_wall);
+    if (!d.took_off && d.model.airborne()) {
+      d.took_off = true;
+      d.takeoff_s = now;
+    }
+    if (was_airborne) {
+      const DroneTruth& t = d.model.truth();
+      const Vec2 p{t.position.x, t.position.y};
+      d.distance_m += norm(p - d.last_position);
+      const Vec2 est = d.model.estimated_position();
+      d.distance_estimate_m += norm(est - d.last_estimate);
+      d.max_speed_mps = std::max(d.max_speed_mps, norm(t.velocity_mps));
+    }
+    d.last_position = {d.model.truth().position.x, d.model.truth().position.y};
+    d.last_estimate = d.model.estimated_position();
+    if (before != DronePhase::kLanded && d.model.phase() == DronePhase::kLanded && d.took_off) {
+      const double fall_m = d.model.fall_height_m();
+      const bool watchdog = d.model.landing_cause() == LandingCause::kWatchdog;
+      if (watchdog && fall_m > kSafeDropM) {
+        // The motors stopped in the air: the drone fell, it did not land.
+        char cause[96];
+        std::snprintf(cause, sizeof cause,
+                      "fall: the commander watchdog stopped the motors %.2f m up", fall_m);
+        crash(d, CrashKind::kFall, "", cause);
+        return;
+      }
+      if (watchdog) d.landing_reason = LandingReason::kWatchdog;
+      if (d.landing_reason == LandingReason::kNone) d.landing_reason = LandingReason::kLandCommand;
+      d.track.land_position = d.last_position;
+    }
   }
 
   const World& world;
@@ -573,6 +589,36 @@ std::vector<Vec2> Simulation::person_positions() const {
   return out;
 }
 
+std::string_view to_string(CrashKind k) noexcept {
+  switch (k) {
+    case CrashKind::kNone: return "";
+    case CrashKind::kObstacle: return "obstacle";
+    case CrashKind::kCeiling: return "ceiling";
+    case CrashKind::kPerson: return "person";
+    case CrashKind::kDrone: return "drone";
+    case CrashKind::kFall: return "fall";
+  }
+  return "?";
+}
+
+std::string_view to_string(LandingReason r) noexcept {
+  switch (r) {
+    case LandingReason::kNone: return "";
+    case LandingReason::kLandCommand: return "land_command";
+    case LandingReason::kGroundCommand: return "ground_command";
+    case LandingReason::kFlightTimer: return "flight_timer";
+    case LandingReason::kBatteryLow: return "battery_low";
+    case LandingReason::kEmergencyStop: return "emergency_stop";
+    case LandingReason::kWatchdog: return "watchdog";
+  }
+  return "?";
+}
+
+std::string crash_label(const FlightSummary& s) {
+  if (s.crash_kind == CrashKind::kObstacle) return std::string(to_string(s.crash_material));
+  return std::string(to_string(s.crash_kind));
+}
+
 std::vector<FlightSummary> Simulation::summaries() const {
   std::vector<FlightSummary> out;
   for (const auto& dp : impl_->drones) {
@@ -580,11 +626,13 @@ std::vector<FlightSummary> Simulation::summaries() const {
     FlightSummary s;
     s.drone_id = d.id;
     s.crashed = d.model.phase() == DronePhase::kCrashed;
-    s.crash_cause = d.crash_cause;
     s.crash_kind = d.crash_kind;
+    s.crash_material = d.crash_material;
+    s.crash_with = d.crash_with;
+    s.crash_cause = d.crash_cause;
     s.crash_time_s = d.crash_s;
     s.crash_position = d.crash_position;
-    s.landing_reason = s.crashed ? "" : d.landing_reason;
+    s.landing_reason = s.crashed ? LandingReason::kNone : d.landing_reason;
     s.airborne_at_end = d.model.airborne();
     const double end = d.down ? d.end_s : impl_->now_s();
     s.flight_time_s = d.took_off ? end - d.takeoff_s : 0.0;

@@ -122,7 +122,7 @@ std::vector<SweepRow> run_sweep(const World& world, const SweepOptions& options,
       dist_all += r.distance_m;
       if (r.crashed) {
         ++crashes;
-        row.crash_causes.push_back(r.crash_kind);
+        row.crash_causes.push_back(crash_label(r));
       } else {
         ++row.crash_free;
         time_ok += r.flight_time_s;

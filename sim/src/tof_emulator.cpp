@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tofpilot/sim/config_error.hpp"
+
 namespace tofpilot::sim {
 namespace {
 
@@ -52,7 +54,7 @@ struct TargetAcc {
 
 void TofConfig::validate() const {
   auto fail = [](const std::string& field, const std::string& why) {
-    throw std::invalid_argument("tof." + field + ": " + why);
+    throw ConfigError("tof." + field + ": " + why);
   };
   if (zones_per_side != 4 && zones_per_side != 8) fail("zones_per_side", "must be 4 or 8");
   const double max_rate = zones_per_side == 8 ? 15.0 : 60.0;

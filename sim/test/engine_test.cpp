@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include "tofpilot/idl/messages.hpp"
+#include "tofpilot/sim/config_error.hpp"
 #include "tofpilot/sim/controller.hpp"
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/runner.hpp"
@@ -307,9 +308,11 @@ TEST(Engine, ScriptedFlightIntoAWallCrashesAndEndsTheRun) {
     const FlightSummary s = sim.summaries().front();
     const std::string m(to_string(material));
     EXPECT_TRUE(s.crashed);
-    EXPECT_EQ(s.crash_cause, "obstacle 'board' (" + m + ")");
-    EXPECT_EQ(s.crash_kind, m);
-    EXPECT_EQ(s.landing_reason, "");
+    EXPECT_EQ(s.crash_kind, CrashKind::kObstacle);
+    EXPECT_EQ(s.crash_material, material);
+    EXPECT_EQ(s.crash_with, "board");
+    EXPECT_EQ(crash_label(s), m);
+    EXPECT_EQ(s.landing_reason, LandingReason::kNone);
     EXPECT_FALSE(s.airborne_at_end);
     EXPECT_NEAR(s.crash_position.x, 3.0 - kBodyRadiusM, 0.01);
     EXPECT_NEAR(s.crash_position.y, 0.0, 1e-6);
@@ -343,7 +346,7 @@ TEST(Engine, DroneWithoutCommandsNeverTakesOffAndTheRunStopsAtMaxTime) {
   EXPECT_EQ(s.flight_time_s, 0.0);
   EXPECT_EQ(s.distance_m, 0.0);
   EXPECT_EQ(s.depth_frames, 0u);  // the sensor runs only in flight
-  EXPECT_EQ(s.landing_reason, "");
+  EXPECT_EQ(s.landing_reason, LandingReason::kNone);
   EXPECT_EQ(sim.drone(0).phase(), DronePhase::kLanded);
   // No controller at all works too.
   Simulation alone(world, config, nullptr);
@@ -379,9 +382,8 @@ TEST(Engine, WatchdogDropsADroneWhoseControllerFallsSilentAndThatIsACrash) {
   // crash (it counts against reliability), not a landing.
   const FlightSummary s = sim.summaries().front();
   EXPECT_TRUE(s.crashed);
-  EXPECT_EQ(s.crash_kind, "fall");
-  EXPECT_NE(s.crash_cause.find("watchdog"), std::string::npos) << s.crash_cause;
-  EXPECT_EQ(s.landing_reason, "");
+  EXPECT_EQ(s.crash_kind, CrashKind::kFall) << s.crash_cause;
+  EXPECT_EQ(s.landing_reason, LandingReason::kNone);
   EXPECT_EQ(sim.drone(0).landing_cause(), LandingCause::kWatchdog);
   EXPECT_EQ(sim.drone(0).phase(), DronePhase::kCrashed);
   EXPECT_NEAR(last_setpoint_s, 4.0, 0.02);
@@ -403,7 +405,7 @@ TEST(Engine, WatchdogOnTheGroundIsALandingNotAFall) {
   sim.run();
   const FlightSummary s = sim.summaries().front();
   EXPECT_FALSE(s.crashed) << s.crash_cause;
-  EXPECT_EQ(s.landing_reason, "land_command");
+  EXPECT_EQ(s.landing_reason, LandingReason::kLandCommand);
 }
 
 TEST(Engine, LandingReasonsAreNamed) {
@@ -411,12 +413,12 @@ TEST(Engine, LandingReasonsAreNamed) {
     std::uint16_t source_id;
     double flight_time_s;   // SimConfig::flight_time_s
     double hover_to_low_s;  // battery capacity
-    std::string expected;
+    LandingReason expected;
   };
-  const Case cases[] = {{1, 0.0, 437.0, "land_command"},
-                        {0, 0.0, 437.0, "ground_command"},
-                        {1, 3.0, 437.0, "flight_timer"},
-                        {1, 3.0, 4.0, "battery_low"}};
+  const Case cases[] = {{1, 0.0, 437.0, LandingReason::kLandCommand},
+                        {0, 0.0, 437.0, LandingReason::kGroundCommand},
+                        {1, 3.0, 437.0, LandingReason::kFlightTimer},
+                        {1, 3.0, 4.0, LandingReason::kBatteryLow}};
   const World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}});
   for (const Case& c : cases) {
     SimConfig config = quiet_config(30.0);
@@ -449,10 +451,10 @@ TEST(Engine, DronesFlownHeadOnCrashIntoEachOther) {
   ASSERT_EQ(s.size(), 2u);
   EXPECT_TRUE(s[0].crashed);
   EXPECT_TRUE(s[1].crashed);
-  EXPECT_EQ(s[0].crash_cause, "drone 2");
-  EXPECT_EQ(s[1].crash_cause, "drone 1");
-  EXPECT_EQ(s[0].crash_kind, "drone");
-  EXPECT_EQ(s[1].crash_kind, "drone");
+  EXPECT_EQ(s[0].crash_kind, CrashKind::kDrone);
+  EXPECT_EQ(s[1].crash_kind, CrashKind::kDrone);
+  EXPECT_EQ(s[0].crash_with, "2");
+  EXPECT_EQ(s[1].crash_with, "1");
   EXPECT_DOUBLE_EQ(s[0].crash_time_s, s[1].crash_time_s);
   // They meet in the middle, bodies touching.
   EXPECT_NEAR(s[0].crash_position.x, 1.5 - kBodyRadiusM, 0.01);
@@ -601,8 +603,8 @@ TEST(Engine, WalkingPersonWaitsWhileAFlyingDroneIsInFront) {
   sim2.run();
   const FlightSummary s = sim2.summaries()[0];
   EXPECT_TRUE(s.crashed);
-  EXPECT_EQ(s.crash_cause, "person 'walker'");
-  EXPECT_EQ(s.crash_kind, "person");
+  EXPECT_EQ(s.crash_kind, CrashKind::kPerson);
+  EXPECT_EQ(s.crash_with, "walker");
 }
 
 TEST(Engine, TriggeredPersonStepsInWhenADroneComesCloseAndIsHit) {
@@ -625,8 +627,8 @@ TEST(Engine, TriggeredPersonStepsInWhenADroneComesCloseAndIsHit) {
   EXPECT_NEAR(drone_x_at_trigger, 4.0, 0.02);
   const FlightSummary s = sim.summaries()[0];
   EXPECT_TRUE(s.crashed);
-  EXPECT_EQ(s.crash_cause, "person 'jumper'");
-  EXPECT_EQ(s.crash_kind, "person");
+  EXPECT_EQ(s.crash_kind, CrashKind::kPerson);
+  EXPECT_EQ(s.crash_with, "jumper");
   EXPECT_NEAR(sim.person_positions()[0].x, 5.0, 1e-9);
   EXPECT_NEAR(sim.person_positions()[0].y, 0.0, 1e-9);  // walked once and stays
   EXPECT_NEAR(s.crash_position.x, 5.0 - 0.2 - kBodyRadiusM, 0.02);
@@ -679,7 +681,7 @@ TEST(Engine, MetricsOfAStraightFlight) {
   EXPECT_DOUBLE_EQ(s.mean_speed_mps, s.distance_m / s.flight_time_s);
   EXPECT_NEAR(s.max_speed_mps, max_speed, 1e-9);
   EXPECT_NEAR(s.max_speed_mps, 1.0, 0.06);
-  EXPECT_EQ(s.landing_reason, "land_command");
+  EXPECT_EQ(s.landing_reason, LandingReason::kLandCommand);
   EXPECT_FALSE(s.stop_distance_m.has_value());  // nothing ahead when it stopped
   EXPECT_EQ(s.min_clearance_m, 2.0);            // nothing within the 2 m search: reported as 2 m
   EXPECT_EQ(s.regions_reached, (std::vector<std::string>{"start", "mid"}));
@@ -726,7 +728,7 @@ TEST(Engine, ClearanceAndStopDistanceOfABrakingRun) {
   // post-braking estimate error causes is a few centimetres).
   EXPECT_GE(*s.stop_distance_m, 3.0 - max_x - kMountForwardM - 1e-3);
   EXPECT_NEAR(*s.stop_distance_m, 3.0 - max_x - kMountForwardM, 0.02);
-  EXPECT_EQ(s.landing_reason, "land_command");
+  EXPECT_EQ(s.landing_reason, LandingReason::kLandCommand);
 }
 
 // --- determinism -------------------------------------------------------------------------------
@@ -736,6 +738,8 @@ void expect_same_summary(const FlightSummary& a, const FlightSummary& b) {
   EXPECT_EQ(a.crashed, b.crashed);
   EXPECT_EQ(a.crash_cause, b.crash_cause);
   EXPECT_EQ(a.crash_kind, b.crash_kind);
+  EXPECT_EQ(a.crash_material, b.crash_material);
+  EXPECT_EQ(a.crash_with, b.crash_with);
   EXPECT_EQ(a.crash_time_s, b.crash_time_s);
   EXPECT_EQ(a.crash_position, b.crash_position);
   EXPECT_EQ(a.landing_reason, b.landing_reason);
@@ -864,7 +868,7 @@ testing::AssertionResult refused(const World& world, const SimConfig& config,
                                  const std::string& field) {
   try {
     Simulation sim(world, config, nullptr);
-  } catch (const std::invalid_argument& e) {
+  } catch (const ConfigError& e) {
     const std::string what = e.what();
     if (what.rfind(field + ":", 0) != 0) {
       return testing::AssertionFailure() << "expected '" << field << ": ...', got '" << what << "'";
@@ -883,7 +887,7 @@ TEST(Engine, ValidateNamesTheBadField) {
   EXPECT_TRUE(refused(world, c, "drones"));
   try {
     c.validate(world);
-  } catch (const std::invalid_argument& e) {
+  } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("only 1 spawns"), std::string::npos) << e.what();
   }
   c = ok;
@@ -1143,7 +1147,7 @@ TEST(PaperController, FliesTheWallWorldThroughTheEngine) {
   sim.run();
   const FlightSummary s = sim.summaries()[0];
   EXPECT_FALSE(s.crashed) << s.crash_cause;
-  EXPECT_EQ(s.landing_reason, "flight_timer");
+  EXPECT_EQ(s.landing_reason, LandingReason::kFlightTimer);
   ASSERT_TRUE(s.stop_distance_m.has_value());
   EXPECT_GT(*s.stop_distance_m, 0.1);
   EXPECT_LT(*s.stop_distance_m, 0.7);
@@ -1208,7 +1212,7 @@ TEST(RunSweep, AFlightThatThrowsStopsTheSweepAndTheErrorReachesTheCaller) {
     options.flights = 3;
     options.jobs = jobs;
     options.duration_s = -100.0;  // max_time_s < 0: every flight's configuration is refused
-    EXPECT_THROW((void)run_sweep(world, options), std::invalid_argument) << "jobs " << jobs;
+    EXPECT_THROW((void)run_sweep(world, options), ConfigError) << "jobs " << jobs;
   }
 }
 
@@ -1216,13 +1220,13 @@ TEST(SimConfig, NegativeSpawnOffsetAndImpossibleDroneParametersAreRefused) {
   const World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}});
   SimConfig config;
   config.spawn_offset = -1;
-  EXPECT_THROW(config.validate(world), std::invalid_argument);
+  EXPECT_THROW(config.validate(world), ConfigError);
   config = SimConfig{};
   config.drone.velocity_tau_s = 0.0;
   try {
     config.validate(world);
     ADD_FAILURE() << "accepted a zero velocity time constant";
-  } catch (const std::invalid_argument& e) {
+  } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("velocity_tau_s"), std::string::npos) << e.what();
   }
 }

@@ -63,7 +63,7 @@ TEST(PaperValidation, PersonSteppingInIsAvoidedUpTo2AndHitAt25) {
     for (int k = 1; k <= kTrials; ++k) {
       const FlightSummary s = fly(world, vmax, static_cast<std::uint64_t>(k));
       if (s.crashed) {
-        EXPECT_EQ(s.crash_kind, "person") << s.crash_cause;
+        EXPECT_EQ(s.crash_kind, CrashKind::kPerson) << s.crash_cause;
         ++hits[vmax];
       }
     }
@@ -102,11 +102,12 @@ TEST(PaperValidation, MazeFlownForMoreThanSixMinutesAtAboutHalfAMetrePerSecond) 
   const World world = load_world("maze");
   for (int k = 0; k < 3; ++k) {
     const FlightSummary s = fly(world, 1.0, static_cast<std::uint64_t>(k + 1), k);
-    std::printf("maze flight %d: %.0f s, %.1f m, %.2f m/s, %s\n", k + 1, s.flight_time_s,
-                s.distance_m, s.mean_speed_mps,
-                s.crashed ? s.crash_cause.c_str() : s.landing_reason.c_str());
+    std::printf(
+        "maze flight %d: %.0f s, %.1f m, %.2f m/s, %s\n", k + 1, s.flight_time_s, s.distance_m,
+        s.mean_speed_mps,
+        s.crashed ? s.crash_cause.c_str() : std::string(to_string(s.landing_reason)).c_str());
     EXPECT_FALSE(s.crashed) << s.crash_cause;
-    EXPECT_EQ(s.landing_reason, "battery_low");
+    EXPECT_EQ(s.landing_reason, LandingReason::kBatteryLow);
     EXPECT_GT(s.flight_time_s, 360.0);
     EXPECT_LT(s.flight_time_s, 450.0);
     EXPECT_GE(s.mean_speed_mps, 0.42);

@@ -19,6 +19,7 @@
 #include "test_worlds.hpp"
 
 #include "tofpilot/idl/messages.hpp"
+#include "tofpilot/sim/config_error.hpp"
 #include "tofpilot/sim/scene.hpp"
 #include "tofpilot/sim/world_types.hpp"
 
@@ -800,38 +801,38 @@ TEST(TofConfigTest, RateLimitsAndResolution) {
   TofConfig c;
   EXPECT_NO_THROW(c.validate());
   c.rate_hz = 20.0;
-  EXPECT_THROW(c.validate(), std::invalid_argument);  // 8x8: 1..15 Hz
+  EXPECT_THROW(c.validate(), ConfigError);  // 8x8: 1..15 Hz
   try {
     c.validate();
-  } catch (const std::invalid_argument& e) {
+  } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("rate_hz"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(TofEmulator(c, 1), std::invalid_argument);
+  EXPECT_THROW(TofEmulator(c, 1), ConfigError);
   c.rate_hz = 15.0;
   EXPECT_NO_THROW(c.validate());
   c.rate_hz = 0.5;
-  EXPECT_THROW(c.validate(), std::invalid_argument);
+  EXPECT_THROW(c.validate(), ConfigError);
   c.zones_per_side = 4;
   c.rate_hz = 60.0;
   c.latency_s = 0.01;  // within one frame period (16.7 ms)
   EXPECT_NO_THROW(c.validate());
   c.rate_hz = 61.0;
-  EXPECT_THROW(c.validate(), std::invalid_argument);
+  EXPECT_THROW(c.validate(), ConfigError);
   c.rate_hz = 60.0;
   c.latency_s = 0.05;  // the default latency is longer than a 60 Hz frame
-  EXPECT_THROW(c.validate(), std::invalid_argument);
+  EXPECT_THROW(c.validate(), ConfigError);
   c.latency_s = 0.01;
   c.zones_per_side = 6;
-  EXPECT_THROW(c.validate(), std::invalid_argument);
+  EXPECT_THROW(c.validate(), ConfigError);
   TofConfig f;
   f.fov_deg = 90.0;
-  EXPECT_THROW(f.validate(), std::invalid_argument);
+  EXPECT_THROW(f.validate(), ConfigError);
   f = {};
   f.min_covered_fraction = 0.0;
-  EXPECT_THROW(f.validate(), std::invalid_argument);
+  EXPECT_THROW(f.validate(), ConfigError);
   f = {};
   f.max_range_m = 0.0;
-  EXPECT_THROW(f.validate(), std::invalid_argument);
+  EXPECT_THROW(f.validate(), ConfigError);
 }
 
 TEST(TofModes, FourByFour) {

@@ -14,10 +14,14 @@ namespace tofpilot::testing {
 
 class ChildProcess : public host::ChildProcess {
  public:
-  /// Starts `program args...` with stdout and stderr appended to `log`, stdin from /dev/null.
+  /// Starts `program args...` with stdout and stderr appended to `log`, stdin from /dev/null;
+  /// with `stdout_file`, stdout goes there instead (a command's --json output, say).
   ChildProcess(const std::filesystem::path& program, const std::vector<std::string>& args,
-               const std::filesystem::path& log)
-      : host::ChildProcess(program, args, {log.string(), log.string()}), log_(log) {}
+               const std::filesystem::path& log, const std::filesystem::path& stdout_file = {})
+      : host::ChildProcess(
+            program, args,
+            {stdout_file.empty() ? log.string() : stdout_file.string(), log.string()}),
+        log_(log) {}
 
   /// The log so far.
   [[nodiscard]] std::string log() const;

@@ -87,7 +87,7 @@ Aabb World::extent() const noexcept {
 }
 
 WorldError::WorldError(std::string file, int line, std::string field, const std::string& problem)
-    : std::runtime_error(file + ":" + std::to_string(line) + ": " + field + ": " + problem),
+    : Error(file + ":" + std::to_string(line) + ": " + field + ": " + problem),
       file_(std::move(file)),
       line_(line),
       field_(std::move(field)) {}

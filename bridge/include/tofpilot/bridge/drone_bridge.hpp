@@ -21,6 +21,7 @@
 
 #include "tofpilot/bridge/crazyflie_client.hpp"
 #include "tofpilot/bridge/link.hpp"
+#include "tofpilot/host/error.hpp"
 #include "tofpilot/idl/messages.hpp"
 
 namespace tofpilot::bridge {
@@ -51,9 +52,9 @@ struct BridgeConfig {
 };
 
 /// A config file that cannot be used; the message names the file and the key.
-class BridgeConfigError : public std::runtime_error {
+class BridgeConfigError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// @throws BridgeConfigError (missing file, bad YAML, unknown key, bad URI, duplicate id, ...).

@@ -13,14 +13,15 @@
 #include <string>
 #include <string_view>
 
+#include "tofpilot/host/error.hpp"
 #include "tofpilot/protocol/crtp.hpp"
 
 namespace tofpilot::bridge {
 
 /// A link that cannot be opened (bad URI, no radio, socket error); the message names the URI.
-class LinkError : public std::runtime_error {
+class LinkError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 enum class DataRate : std::uint8_t { k250K = 0, k1M = 1, k2M = 2 };

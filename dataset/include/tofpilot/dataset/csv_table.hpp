@@ -11,12 +11,14 @@
 #include <utility>
 #include <vector>
 
+#include "tofpilot/host/error.hpp"
+
 namespace tofpilot::dataset {
 
 /// Bad input: what() names the file and the 1-based line ("O4/state_Vicon.csv:12: ...").
-class DatasetError : public std::runtime_error {
+class DatasetError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// The fields of one line, split at every comma (no quoting: the dataset has none). A trailing

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "tofpilot/host/error.hpp"
 #include "tofpilot/onboard/depth_frame.hpp"
 
 namespace tofpilot::dataset {
@@ -22,9 +23,9 @@ struct TofRecordFrame {
 };
 
 /// Bad input: the message names the file and the 1-based line ("A0/state_ToF.csv:66: ...").
-class TofCsvError : public std::runtime_error {
+class TofCsvError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// Reads every frame of a state_ToF.csv, in file order. Throws TofCsvError on an unreadable

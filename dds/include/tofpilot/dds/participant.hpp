@@ -17,6 +17,8 @@
 #include <tuple>
 #include <vector>
 
+#include "tofpilot/host/error.hpp"
+#include "tofpilot/host/outcome.hpp"
 #include "tofpilot/idl/messages.hpp"
 #include "tofpilot/idl/topics.hpp"
 
@@ -42,9 +44,9 @@ struct ParticipantConfig {
 };
 
 /// Set-up failure (participant, topic or endpoint creation). Never thrown per sample.
-class DdsError : public std::runtime_error {
+class DdsError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 /// Why a sample was rejected by validation.
@@ -58,13 +60,13 @@ enum class InvalidReason : std::uint8_t {
 inline constexpr std::size_t kInvalidReasonCount = 5;
 [[nodiscard]] std::string_view to_string(InvalidReason r) noexcept;
 
-/// Checks one sample; nullopt = valid. (The DDS layer calls it on every write and read.)
-[[nodiscard]] std::optional<InvalidReason> validate(const idl::DepthFrame& m) noexcept;
-[[nodiscard]] std::optional<InvalidReason> validate(const idl::DroneState& m) noexcept;
-[[nodiscard]] std::optional<InvalidReason> validate(const idl::Command& m) noexcept;
-[[nodiscard]] std::optional<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept;
-[[nodiscard]] std::optional<InvalidReason> validate(const idl::LinkStatus& m) noexcept;
-[[nodiscard]] std::optional<InvalidReason> validate(const idl::SimClock& m) noexcept;
+/// Checks one sample: ok, or why it is invalid. (The DDS layer calls it on every write and read.)
+[[nodiscard]] Outcome<InvalidReason> validate(const idl::DepthFrame& m) noexcept;
+[[nodiscard]] Outcome<InvalidReason> validate(const idl::DroneState& m) noexcept;
+[[nodiscard]] Outcome<InvalidReason> validate(const idl::Command& m) noexcept;
+[[nodiscard]] Outcome<InvalidReason> validate(const idl::AvoidanceDecision& m) noexcept;
+[[nodiscard]] Outcome<InvalidReason> validate(const idl::LinkStatus& m) noexcept;
+[[nodiscard]] Outcome<InvalidReason> validate(const idl::SimClock& m) noexcept;
 
 /// What an endpoint has seen from the middleware.
 struct EndpointStatus {

@@ -23,12 +23,14 @@
 #include <string_view>
 #include <vector>
 
+#include "tofpilot/host/error.hpp"
+
 namespace tofpilot::ground::mcap {
 
 /// A file cannot be created, written or opened (path and errno text in the message).
-class McapError : public std::runtime_error {
+class McapError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 enum class Compression : std::uint8_t { kNone, kLz4, kZstd };

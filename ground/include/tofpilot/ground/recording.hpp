@@ -24,6 +24,7 @@
 
 #include "tofpilot/dds/participant.hpp"
 #include "tofpilot/ground/mcap.hpp"
+#include "tofpilot/host/error.hpp"
 #include "tofpilot/idl/topics.hpp"
 
 namespace tofpilot::ground {
@@ -70,11 +71,18 @@ struct TopicCounts {
   std::uint64_t written = 0;   ///< stored in the file
 };
 
+/// A recording or replay that cannot be done as asked: an unknown topic name (listing the
+/// known ones), a file without the channel a replay needs.
+class RecordingError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Subscribes raw to the topics and writes every sample to an MCAP file from its own thread.
 class Recorder {
  public:
   /// Creates the file and the readers. @throws mcap::McapError, dds::DdsError,
-  /// std::invalid_argument (an unknown topic name, listing the known ones).
+  /// RecordingError (an unknown topic name, listing the known ones).
   explicit Recorder(RecorderOptions options);
   ~Recorder();
   Recorder(const Recorder&) = delete;

@@ -60,12 +60,26 @@ struct StationView {
   std::vector<std::string> alerts;
 };
 
+/// How a ground command ended for one drone.
+enum class CommandResult : std::uint8_t {
+  kConfirmed,  ///< a new state showed the command's effect in time
+  kAlready,    ///< the drone's state showed the effect before the command was sent
+  kTimedOut,   ///< no state showing it arrived in time
+};
+/// "confirmed" / "already" / "timed_out".
+[[nodiscard]] std::string_view to_string(CommandResult r) noexcept;
+
 /// What a ground command achieved for one drone.
 struct CommandOutcome {
   std::uint16_t drone_id = 0;
-  bool confirmed = false;   ///< a state showing the command's effect arrived in time
+  CommandResult result = CommandResult::kTimedOut;
+  /// The flight mode that showed the effect (kConfirmed, kAlready).
+  std::optional<idl::FlightMode> flight_mode;
   double latency_ms = 0.0;  ///< from sending to that state (the round trip through the drone)
-  std::string detail;       ///< "landing", "already landed", "no state within 3.0 s", ...
+  std::string detail;       ///< for people: "landing", "already landed", "no state ... 3.0 s"
+
+  /// The drone shows the effect, now or from before.
+  [[nodiscard]] bool confirmed() const noexcept { return result != CommandResult::kTimedOut; }
 };
 
 class GroundStation {

@@ -21,7 +21,7 @@ struct ChildOutput {
 class ChildProcess {
  public:
   /// Starts `program args...` (a bare name is looked up on PATH).
-  /// @throws std::runtime_error when the process cannot be created.
+  /// @throws tofpilot::Error when the process cannot be created.
   /// A program that cannot be executed exits with 127 (126: an output file cannot be opened).
   ChildProcess(const std::filesystem::path& program, const std::vector<std::string>& args,
                const ChildOutput& output = {});

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tofpilot/host/outcome.hpp"
 #include "tofpilot/idl/messages.hpp"
 #include "tofpilot/idl/topics.hpp"
 
@@ -38,7 +39,7 @@ struct DecodeError {
 
 #define TOFPILOT_CDR_DECLARE(Name, snake, FIELDS)                   \
   void encode(const Name& msg, std::vector<std::uint8_t>* payload); \
-  [[nodiscard]] std::optional<DecodeError> decode(std::span<const std::uint8_t> payload, Name* msg);
+  [[nodiscard]] Outcome<DecodeError> decode(std::span<const std::uint8_t> payload, Name* msg);
 TOFPILOT_MESSAGES(TOFPILOT_CDR_DECLARE)
 #undef TOFPILOT_CDR_DECLARE
 
@@ -50,18 +51,17 @@ template <typename Msg>
   return out;
 }
 
-/// Checks the header; nullopt and the representation, or the error.
-[[nodiscard]] std::optional<DecodeError> check_header(std::span<const std::uint8_t> payload,
-                                                      Representation* representation);
+/// Checks the header: ok with the representation, or the error.
+[[nodiscard]] Outcome<DecodeError> check_header(std::span<const std::uint8_t> payload,
+                                                Representation* representation);
 
 /// The key (drone_id, the first field of every message) of an encoded payload, without
 /// decoding the rest; nullopt if the payload is too short or has an unknown header.
 [[nodiscard]] std::optional<std::uint16_t> peek_drone_id(
     std::span<const std::uint8_t> payload) noexcept;
 
-/// Decodes a payload of the given kind and checks that it is well-formed; nullopt = fine.
-[[nodiscard]] std::optional<DecodeError> check(MessageKind kind,
-                                               std::span<const std::uint8_t> payload);
+/// Decodes a payload of the given kind to check that it is well-formed.
+[[nodiscard]] Outcome<DecodeError> check(MessageKind kind, std::span<const std::uint8_t> payload);
 
 /// The message's IDL file, verbatim (self-contained: no includes, no preprocessor), as an
 /// MCAP `omgidl` schema carries it.

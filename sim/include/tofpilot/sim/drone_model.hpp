@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "tofpilot/idl/messages.hpp"
+#include "tofpilot/sim/config_error.hpp"
 #include "tofpilot/sim/rng.hpp"
 #include "tofpilot/sim/scene.hpp"
 #include "tofpilot/sim/world_types.hpp"
@@ -125,7 +126,7 @@ class DroneModel {
   /// Fills the true pose, velocity and attitude (the simulator's ground-truth topic) in the
   /// same message type; draws no random numbers, so publishing it leaves a run unchanged.
   void fill_truth(idl::DroneState* out) const noexcept;
-  /// Throws std::invalid_argument naming the field for an impossible parameter set.
+  /// Throws ConfigError naming the field for an impossible parameter set.
   static void validate(const DroneParams& params);
   /// The hover setpoint being tracked, in world terms (for tests).
   [[nodiscard]] double setpoint_z_m() const noexcept { return z_sp_; }

@@ -8,8 +8,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "tofpilot/sim/config_error.hpp"
 #include "tofpilot/sim/controller.hpp"
 #include "tofpilot/sim/drone_model.hpp"
 #include "tofpilot/sim/plot.hpp"
@@ -39,19 +41,49 @@ struct SimConfig {
   /// every drone airborne for the whole run).
   bool drone_collisions = true;
 
-  /// Throws std::invalid_argument naming the field.
+  /// Throws ConfigError naming the field.
   void validate(const World& world) const;
 };
+
+/// What a drone crashed into.
+enum class CrashKind : std::uint8_t {
+  kNone,      ///< no crash
+  kObstacle,  ///< a static obstacle of the world (FlightSummary::crash_material says which kind)
+  kCeiling,
+  kPerson,
+  kDrone,
+  kFall,  ///< the commander watchdog stopped the motors too high up to land
+};
+/// "", "obstacle", "ceiling", "person", "drone", "fall".
+[[nodiscard]] std::string_view to_string(CrashKind k) noexcept;
+
+/// Why a drone that flew came down without crashing.
+enum class LandingReason : std::uint8_t {
+  kNone,           ///< crashed, still flying, or never took off
+  kLandCommand,    ///< the avoidance participant said land
+  kGroundCommand,  ///< the ground station said land (source 0)
+  kFlightTimer,    ///< the avoidance core's flight timer ran out
+  kBatteryLow,     ///< landed below the low-voltage threshold
+  kEmergencyStop,
+  kWatchdog,  ///< the commander watchdog stopped the motors low enough to land
+};
+/// "", "land_command", "ground_command", "flight_timer", "battery_low", "emergency_stop",
+/// "watchdog" (the `sim run --json` landing_reason).
+[[nodiscard]] std::string_view to_string(LandingReason r) noexcept;
 
 /// Per-drone result of a run: the `sim run --json` object.
 struct FlightSummary {
   std::uint16_t drone_id = 0;
   bool crashed = false;
-  std::string crash_cause;  ///< "" | "obstacle <name> (<material>)" | "person <name>" | ...
-  std::string crash_kind;   ///< "" | material name | "person" | "drone" | "ceiling"
+  CrashKind crash_kind = CrashKind::kNone;
+  Material crash_material = Material::kBrown;  ///< of the obstacle (kObstacle only)
+  /// The obstacle's or person's name in the world, the other drone's id; "" otherwise.
+  std::string crash_with;
+  /// For people: "obstacle 'board' (glass)", "person 'walker'", "drone 2", "ceiling", "fall: ..."
+  std::string crash_cause;
   double crash_time_s = 0.0;
   Vec2 crash_position{};
-  std::string landing_reason;        ///< battery_low, flight_timer, land_command, watchdog, ...
+  LandingReason landing_reason = LandingReason::kNone;
   bool airborne_at_end = false;      ///< still flying when the run's time ran out
   double flight_time_s = 0.0;        ///< take-off to touch-down, crash or end of run
   double distance_m = 0.0;           ///< ground-truth path length
@@ -68,9 +100,13 @@ struct FlightSummary {
   std::uint64_t commands = 0;
 };
 
+/// How sweeps and `sim run --json` name a crash: the obstacle's material ("glass", "white", ...)
+/// for an obstacle, else to_string(crash_kind); "" without a crash.
+[[nodiscard]] std::string crash_label(const FlightSummary& s);
+
 class Simulation {
  public:
-  /// `world` and `controller` must outlive the simulation. Throws std::invalid_argument for a
+  /// `world` and `controller` must outlive the simulation. Throws ConfigError for a
   /// bad configuration (more drones than spawns, impossible rates).
   Simulation(const World& world, const SimConfig& config, Controller* controller);
   ~Simulation();

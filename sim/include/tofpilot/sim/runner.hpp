@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "tofpilot/sim/config_error.hpp"
 #include "tofpilot/sim/engine.hpp"
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/plot.hpp"
@@ -67,7 +68,7 @@ struct SweepOptions {
 
 /// The reliability table: one row per vmax, flights run in parallel on `jobs` threads; the
 /// result does not depend on `jobs`. `progress(done, total)` after each flight. A flight that
-/// throws (e.g. std::invalid_argument for an impossible configuration) stops the sweep and the
+/// throws (e.g. ConfigError for an impossible configuration) stops the sweep and the
 /// exception is rethrown here once every thread has finished.
 [[nodiscard]] std::vector<SweepRow> run_sweep(const World& world, const SweepOptions& options,
                                               const std::function<void(int, int)>& progress = {});

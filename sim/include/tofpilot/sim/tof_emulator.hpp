@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tofpilot/idl/messages.hpp"
+#include "tofpilot/sim/config_error.hpp"
 #include "tofpilot/sim/rng.hpp"
 #include "tofpilot/sim/scene.hpp"
 
@@ -34,7 +35,7 @@ struct TofConfig {
   /// false: ideal sensor (exact perpendicular distance, status 5 wherever a target is hit).
   bool realistic = true;
 
-  /// Throws std::invalid_argument naming the field for an impossible configuration.
+  /// Throws ConfigError naming the field for an impossible configuration.
   void validate() const;
 };
 

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tofpilot/host/error.hpp"
 #include "tofpilot/world/geometry.hpp"
 
 namespace tofpilot::world {
@@ -114,7 +115,7 @@ struct World {
 };
 
 /// A world that cannot be loaded. what() reads "<file>:<line>: <field>: <problem>".
-class WorldError : public std::runtime_error {
+class WorldError : public Error {
  public:
   WorldError(std::string file, int line, std::string field, const std::string& problem);
   [[nodiscard]] const std::string& file() const noexcept { return file_; }

@@ -15,14 +15,15 @@
 #include <netinet/in.h>
 
 #include "tofpilot/emulator/emulated_crazyflie.hpp"
+#include "tofpilot/host/error.hpp"
 #include "tofpilot/sim/controller.hpp"
 
 namespace tofpilot::sim {
 
 /// A port that cannot be bound (in use, privileged); the message names it.
-class CrtpUdpError : public std::runtime_error {
+class CrtpUdpError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 struct CrtpUdpOptions {
