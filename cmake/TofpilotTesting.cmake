@@ -15,6 +15,8 @@
 #   Labels: the component, LABELS, and "netns" for NETNS tests. `timing`, `load`, `m4` and
 #   `validation` keep a test out of the sanitizer run (CMakePresets.json, tools/test-all).
 #
+#   Without TOFPILOT_BUILD_TESTING it does nothing.
+#
 # tofpilot_add_fuzzer(SRC x_fuzzer.cpp LINKLIBS ... SEEDS dir... [MAX_LEN bytes])
 #   builds the libFuzzer target <component>_<stem> (preset `fuzz`) and lists it, its seed
 #   folders and its input bound in build-fuzz/fuzzers.txt for tools/run-fuzzers.
@@ -28,6 +30,9 @@ function(tofpilot_component out)
 endfunction()
 
 function(tofpilot_add_test)
+  if(NOT TOFPILOT_BUILD_TESTING)
+    return()  # e.g. the fuzz preset: tests are registered only where they are built
+  endif()
   cmake_parse_arguments(ARG "NETNS;USES_CLI;SERIAL" "SRC;SCRIPT;NAME;TIMEOUT"
                         "COMMAND;LINKLIBS;LABELS;ARGS" ${ARGN})
   tofpilot_component(comp)

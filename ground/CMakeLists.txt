@@ -18,7 +18,8 @@ target_link_libraries(tofpilot_ground PUBLIC tofpilot::dds tofpilot::idl tofpilo
                       PRIVATE PkgConfig::TOFPILOT_ZSTD PkgConfig::TOFPILOT_LZ4 ZLIB::ZLIB)
 tofpilot_warnings(tofpilot_ground)
 
-add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp apps/recording_command.cpp
+add_library(tofpilot_ground_cli STATIC apps/ground_command.cpp apps/recording_cli.cpp apps/record_command.cpp
+            apps/replay_command.cpp apps/import_command.cpp apps/inspect_command.cpp
             apps/dataset_import.cpp apps/avoid_replay.cpp apps/plot_command.cpp
             apps/bench_record.cpp)
 add_library(tofpilot::ground_cli ALIAS tofpilot_ground_cli)

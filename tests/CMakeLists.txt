@@ -2,6 +2,10 @@
 # Test support (tofpilot::testing) and the tests that cross components: every participant a
 # separate process or several components in one, checks of the repository's layout.
 
+if(NOT TOFPILOT_BUILD_TESTING)
+  return()
+endif()
+
 # Test helpers: the allocation counter, running `tofpilot` and child processes with a log,
 # SVG checks, eventually().
 add_library(tofpilot_testing STATIC testing/alloc_counter.cpp testing/cli_runner.cpp
@@ -22,6 +26,8 @@ tofpilot_add_test(NAME onboard_header_allowlist
 # and the components form no cycle (a fresh configure, read through `cmake --graphviz`).
 tofpilot_add_test(NAME repo_link_graph COMMAND ${PROJECT_SOURCE_DIR}/tools/check-link-graph
                   LABELS lint TIMEOUT 120)
+# ... and both checks fail when they should (a missing or forbidden link, a heap header).
+tofpilot_add_test(SCRIPT layout_checks_test.sh ARGS ${CMAKE_CXX_COMPILER} LABELS lint TIMEOUT 180)
 
 # ---- several components, in one process -------------------------------------------------------
 

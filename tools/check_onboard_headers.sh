@@ -39,6 +39,7 @@ for t in tofpilot_onboard tofpilot_protocol tofpilot_crazyflie_app_check; do
   [ -n "${targets[$t]:-}" ] || { echo "check_onboard_headers: $list lacks $t" >&2; exit 2; }
 done
 
+[ "${#files[@]}" -gt 0 ] || { echo "check_onboard_headers: no file of this tree in $list" >&2; exit 2; }
 bad=0
 for f in "${!files[@]}"; do
   while IFS= read -r line; do

@@ -4,17 +4,20 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "tofpilot/bridge/commands.hpp"
 #include "tofpilot/bridge/crazyradio.hpp"
 #include "tofpilot/bridge/drone_bridge.hpp"
 #include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/dds/participant.hpp"
+#include "tofpilot/host/error.hpp"
 #include "tofpilot/host/exit_codes.hpp"
 #include "tofpilot/host/signals.hpp"
 
@@ -34,6 +37,93 @@ struct BridgeArgs {
   dds::DdsCliOptions dds;
 };
 
+/// The bridge's endpoints. Members are destroyed in reverse order: the endpoints before the
+/// participant that made them.
+struct BridgeTopics {
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Writer<idl::DroneState>> states;
+  std::unique_ptr<dds::Writer<idl::DepthFrame>> frames;
+  std::unique_ptr<dds::Writer<idl::LinkStatus>> link_status;
+  std::unique_ptr<dds::Reader<idl::Command>> commands;
+  std::mutex write_mutex;  // one writer per topic, written from every drone's thread
+
+  /// @throws dds::DdsError
+  explicit BridgeTopics(const dds::ParticipantConfig& config)
+      : participant(dds::Participant::create(config)),
+        states(participant->create_writer<idl::DroneState>()),
+        frames(participant->create_writer<idl::DepthFrame>()),
+        link_status(participant->create_writer<idl::LinkStatus>()),
+        commands(participant->create_reader<idl::Command>()) {}
+  ~BridgeTopics() {
+    commands.reset();
+    link_status.reset();
+    frames.reset();
+    states.reset();
+  }
+  BridgeTopics(const BridgeTopics&) = delete;
+  BridgeTopics& operator=(const BridgeTopics&) = delete;
+
+  /// What a DroneBridge publishes through, under the write mutex.
+  DroneBridge::Outputs outputs(std::function<void(const std::string&)> log) {
+    DroneBridge::Outputs out;
+    out.state = [this](const idl::DroneState& s) {
+      std::lock_guard<std::mutex> lock(write_mutex);
+      states->write(s);
+    };
+    out.depth = [this](const idl::DepthFrame& f) {
+      std::lock_guard<std::mutex> lock(write_mutex);
+      frames->write(f);
+    };
+    out.link = [this](const idl::LinkStatus& s) {
+      std::lock_guard<std::mutex> lock(write_mutex);
+      link_status->write(s);
+    };
+    out.event = std::move(log);
+    return out;
+  }
+};
+
+/// One link per drone, in the config's order; a wrong URI or a missing radio throws LinkError
+/// before anything flies.
+std::vector<std::unique_ptr<Link>> open_links(const BridgeConfig& config,
+                                              std::unique_ptr<RadioPool>* radios) {
+  std::vector<std::unique_ptr<Link>> links;
+  for (const DroneEntry& d : config.drones) {
+    if (d.uri.rfind("radio://", 0) == 0 && !*radios) {
+      *radios = std::make_unique<RadioPool>(make_libusb_bus());
+    }
+    links.push_back(open_link(d.uri, radios->get()));
+  }
+  return links;
+}
+
+/// Hands each command to its drone's bridge until Ctrl-C or the duration; returns the commands
+/// for drones no bridge here flies (another bridge's, or simulated drones').
+std::uint64_t route_commands(const BridgeArgs& a, dds::Reader<idl::Command>& commands,
+                             std::map<std::uint16_t, std::unique_ptr<DroneBridge>>& bridges,
+                             std::chrono::steady_clock::time_point start) {
+  std::vector<idl::Command> in;
+  std::uint64_t for_others = 0;
+  while (!g_stop) {
+    if (a.duration_s > 0.0 &&
+        std::chrono::steady_clock::now() - start > std::chrono::duration<double>(a.duration_s)) {
+      break;
+    }
+    commands.wait(std::chrono::milliseconds(20));
+    in.clear();
+    commands.take(&in);
+    for (const idl::Command& c : in) {
+      const auto it = bridges.find(c.drone_id);
+      if (it == bridges.end()) {
+        ++for_others;
+        continue;
+      }
+      it->second->on_command(c);
+    }
+  }
+  return for_others;
+}
+
 int run_bridge(const BridgeArgs& a) {
   BridgeConfig config;
   try {
@@ -45,39 +135,17 @@ int run_bridge(const BridgeArgs& a) {
   host::catch_stop_signals();
   TocCache cache(a.toc_cache.empty() ? TocCache::default_dir()
                                      : std::filesystem::path(a.toc_cache));
-
-  // Links first: a wrong URI or a missing radio stops here, before anything flies.
   std::unique_ptr<RadioPool> radios;
   std::vector<std::unique_ptr<Link>> links;
+  std::unique_ptr<BridgeTopics> topics;
   try {
-    for (const DroneEntry& d : config.drones) {
-      if (d.uri.rfind("radio://", 0) == 0 && !radios) {
-        radios = std::make_unique<RadioPool>(make_libusb_bus());
-      }
-      links.push_back(open_link(d.uri, radios.get()));
-    }
-  } catch (const LinkError& e) {
+    links = open_links(config, &radios);
+    topics = std::make_unique<BridgeTopics>(a.dds.participant_config("tofpilot bridge"));
+  } catch (const Error& e) {  // LinkError, dds::DdsError
     std::cerr << "error: " << e.what() << "\n";
     return kExitRuntime;
   }
 
-  std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<dds::Writer<idl::DroneState>> states;
-  std::unique_ptr<dds::Writer<idl::DepthFrame>> frames;
-  std::unique_ptr<dds::Writer<idl::LinkStatus>> link_status;
-  std::unique_ptr<dds::Reader<idl::Command>> commands;
-  try {
-    participant = dds::Participant::create(a.dds.participant_config("tofpilot bridge"));
-    states = participant->create_writer<idl::DroneState>();
-    frames = participant->create_writer<idl::DepthFrame>();
-    link_status = participant->create_writer<idl::LinkStatus>();
-    commands = participant->create_reader<idl::Command>();
-  } catch (const dds::DdsError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitRuntime;
-  }
-
-  std::mutex write_mutex;  // one writer per topic, written from every drone's thread
   std::mutex log_mutex;
   const auto start = std::chrono::steady_clock::now();
   auto log = [&](const std::string& text) {
@@ -90,59 +158,22 @@ int run_bridge(const BridgeArgs& a) {
   };
   std::map<std::uint16_t, std::unique_ptr<DroneBridge>> bridges;
   for (std::size_t i = 0; i < config.drones.size(); ++i) {
-    DroneBridge::Outputs out;
-    out.state = [&](const idl::DroneState& s) {
-      std::lock_guard<std::mutex> lock(write_mutex);
-      states->write(s);
-    };
-    out.depth = [&](const idl::DepthFrame& f) {
-      std::lock_guard<std::mutex> lock(write_mutex);
-      frames->write(f);
-    };
-    out.link = [&](const idl::LinkStatus& s) {
-      std::lock_guard<std::mutex> lock(write_mutex);
-      link_status->write(s);
-    };
-    out.event = log;
     const DroneEntry& d = config.drones[i];
-    bridges[d.id] = std::make_unique<DroneBridge>(d, std::move(links[i]), &cache, out);
+    bridges[d.id] =
+        std::make_unique<DroneBridge>(d, std::move(links[i]), &cache, topics->outputs(log));
   }
   std::cerr << "tofpilot bridge: " << bridges.size() << " drone(s) from " << a.config << ", "
             << a.dds.describe() << "; Ctrl-C lands what it flies and stops\n";
   std::vector<std::thread> threads;
   for (auto& [id, b] : bridges) threads.emplace_back([&b = b] { b->run(g_stop); });
-
-  std::vector<idl::Command> in;
-  std::uint64_t for_others = 0;
-  while (!g_stop) {
-    if (a.duration_s > 0.0 &&
-        std::chrono::steady_clock::now() - start > std::chrono::duration<double>(a.duration_s)) {
-      break;
-    }
-    commands->wait(std::chrono::milliseconds(20));
-    in.clear();
-    commands->take(&in);
-    for (const idl::Command& c : in) {
-      const auto it = bridges.find(c.drone_id);
-      if (it == bridges.end()) {
-        ++for_others;  // another bridge's or a simulated drone's
-        continue;
-      }
-      it->second->on_command(c);
-    }
-  }
+  const std::uint64_t for_others = route_commands(a, *topics->commands, bridges, start);
   g_stop = true;
   for (std::thread& t : threads) t.join();
-  link_status->wait_for_acknowledgments(std::chrono::milliseconds(500));
-  states->wait_for_acknowledgments(std::chrono::milliseconds(500));
+  topics->link_status->wait_for_acknowledgments(std::chrono::milliseconds(500));
+  topics->states->wait_for_acknowledgments(std::chrono::milliseconds(500));
   std::cerr << "tofpilot bridge: stopped (" << for_others
             << " command(s) for drones of no bridge here)\n";
-  bridges.clear();
-  commands.reset();
-  link_status.reset();
-  frames.reset();
-  states.reset();
-  participant.reset();
+  bridges.clear();  // before the endpoints they write to
   return 0;
 }
 

@@ -20,6 +20,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "recording_cli.hpp"
+
 #include "tofpilot/ground/commands.hpp"
 #include "tofpilot/ground/mcap.hpp"
 #include "tofpilot/host/exit_codes.hpp"
@@ -518,15 +520,10 @@ std::optional<std::uint16_t> focus_drone(const PlotArgs& a, const Drones& drones
 }
 
 int run_plot(const PlotArgs& a) {
-  mcap::File f;
-  try {
-    f = mcap::File::read(a.input);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitRuntime;
-  }
-  for (const mcap::Problem& p : f.problems)
-    std::cerr << a.input << ": offset " << p.offset << ": " << p.what << "\n";
+  const std::optional<mcap::File> file = read_recording(a.input);
+  if (!file) return kExitRuntime;
+  const mcap::File& f = *file;
+  print_problems(a.input, f.problems);
   double t0 = 0;
   Drones drones = decode_drones(f, &t0);
   if (!std::isfinite(t0)) {

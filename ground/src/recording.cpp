@@ -281,105 +281,141 @@ bool ReplayReport::complete() const noexcept {
   return true;
 }
 
-ReplayReport replay(const ReplayOptions& o) {
-  ReplayReport report;
-  const mcap::File file = mcap::File::read(o.path);
-  report.file_problems = file.problems;
-  report.messages_lost_in_file = file.messages_lost();
+namespace {
 
-  const std::set<std::string> wanted(o.topics.begin(), o.topics.end());
-  auto participant = dds::Participant::create(o.participant);
-  struct Out {
-    std::string topic;
-    std::unique_ptr<dds::RawWriter> writer;
-  };
-  std::map<std::uint16_t, Out> writers;
+struct ReplayWriter {
+  std::string topic;
+  std::unique_ptr<dds::RawWriter> writer;
+};
+using ReplayWriters = std::map<std::uint16_t, ReplayWriter>;  // by channel id
+
+/// Why a channel cannot be replayed ("" if it can; then `*kind` is its message kind).
+std::string why_not_replayable(const mcap::File& file, const mcap::Channel& ch,
+                               std::optional<idl::MessageKind>* kind) {
+  const mcap::Schema* schema = file.schema_of(ch);
+  if (schema == nullptr) return "has no schema";
+  if (!(*kind = kind_of_type(schema->name))) {
+    return "carries '" + schema->name + "', not a tofpilot type";
+  }
+  if (ch.message_encoding != "cdr") {
+    return "has message encoding '" + ch.message_encoding + "', not cdr";
+  }
+  if (const auto t = idl::find_topic(ch.topic); t && t->kind != **kind) {
+    return "carries '" + schema->name + "' but the topic table gives it " +
+           std::string(idl::topic_of(t->kind).type_name);
+  }
+  return "";
+}
+
+/// A raw writer per replayable channel of the wanted topics; what is skipped is reported.
+ReplayWriters open_writers(const mcap::File& file, const std::set<std::string>& wanted,
+                           dds::Participant& participant, ReplayReport* report) {
+  ReplayWriters writers;
   std::set<std::string> in_file;  // topics of the channels looked at
   for (const auto& [id, ch] : file.channels) {
     if (!wanted.empty() && wanted.count(ch.topic) == 0) continue;
     in_file.insert(ch.topic);
-    const mcap::Schema* schema = file.schema_of(ch);
-    std::string why;
     std::optional<idl::MessageKind> kind;
-    if (schema == nullptr) {
-      why = "has no schema";
-    } else if (!(kind = kind_of_type(schema->name))) {
-      why = "carries '" + schema->name + "', not a tofpilot type";
-    } else if (ch.message_encoding != "cdr") {
-      why = "has message encoding '" + ch.message_encoding + "', not cdr";
-    } else if (const auto t = idl::find_topic(ch.topic); t && t->kind != *kind) {
-      why = "carries '" + schema->name + "' but the topic table gives it " +
-            std::string(idl::topic_of(t->kind).type_name);
-    }
-    if (!why.empty()) {
-      report.skipped_channels.push_back("channel " + std::to_string(id) + " '" + ch.topic + "' " +
-                                        why + ": skipped");
+    if (const std::string why = why_not_replayable(file, ch, &kind); !why.empty()) {
+      report->skipped_channels.push_back("channel " + std::to_string(id) + " '" + ch.topic + "' " +
+                                         why + ": skipped");
       continue;
     }
     writers[id] = {
         ch.topic,
-        participant->create_raw_writer(
+        participant.create_raw_writer(
             {.topic = ch.topic, .kind = *kind, .qos = replay_qos(ch), .history_depth = 0})};
-    report.published[ch.topic] = 0;
-    report.rejected[ch.topic] = 0;
+    report->published[ch.topic] = 0;
+    report->rejected[ch.topic] = 0;
   }
   for (const std::string& t : wanted) {
     if (in_file.count(t) == 0)
-      report.skipped_channels.push_back("topic '" + t + "' is not in the file");
+      report->skipped_channels.push_back("topic '" + t + "' is not in the file");
   }
+  return writers;
+}
 
+/// The messages of the opened channels inside the --start/--end window, in log-time order.
+std::vector<const mcap::Message*> messages_to_replay(const mcap::File& file,
+                                                     const ReplayWriters& writers,
+                                                     const ReplayOptions& o) {
   std::vector<const mcap::Message*> messages;
   for (const mcap::Message* m : file.by_log_time()) {
     if (writers.count(m->channel_id) != 0) messages.push_back(m);
   }
-  if (messages.empty() || writers.empty()) return report;
+  if (messages.empty()) return messages;
   const std::uint64_t t0 = messages.front()->log_time_ns;
-  const auto in_window = [&](const mcap::Message* m) {
+  std::erase_if(messages, [&](const mcap::Message* m) {
     const double t = static_cast<double>(m->log_time_ns - t0) * 1e-9;
-    return (!o.start_s || t >= *o.start_s) && (!o.end_s || t <= *o.end_s);
-  };
-  std::erase_if(messages, [&](const mcap::Message* m) { return !in_window(m); });
-  if (messages.empty()) return report;
+    return !((!o.start_s || t >= *o.start_s) && (!o.end_s || t <= *o.end_s));
+  });
+  return messages;
+}
 
-  // Volatile topics drop what is written before a reader matched: wait for the first one.
+bool stopped(const ReplayOptions& o) { return o.stop != nullptr && o.stop->load(); }
+
+/// Volatile topics drop what is written before a reader matched: waits for the first one,
+/// then lets its side of discovery settle.
+void wait_for_subscribers(const ReplayWriters& writers, const ReplayOptions& o) {
   const auto wait_end = Clock::now() + o.wait_for_subscribers;
   bool matched = false;
   for (;;) {
     for (const auto& [id, w] : writers) matched |= w.writer->status().matched > 0;
-    if (matched || Clock::now() >= wait_end || (o.stop != nullptr && o.stop->load())) break;
+    if (matched || Clock::now() >= wait_end || stopped(o)) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   if (matched) {
     const auto settle_end = Clock::now() + o.settle;
-    while (Clock::now() < settle_end && !(o.stop != nullptr && o.stop->load())) {
+    while (Clock::now() < settle_end && !stopped(o)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
-  if (o.log) {
-    o.log("replaying " + std::to_string(messages.size()) + " messages on " +
-          std::to_string(writers.size()) + " topics at rate " + std::to_string(o.rate));
-  }
+}
 
-  const auto wall_start = Clock::now();
+/// Publishes with the recorded timing x rate (as fast as possible at rate 0), once or in loops.
+void publish(const std::vector<const mcap::Message*>& messages, ReplayWriters& writers,
+             const ReplayOptions& o, ReplayReport* report) {
   do {
     const auto loop_start = Clock::now();
     const std::uint64_t first = messages.front()->log_time_ns;
     for (const mcap::Message* m : messages) {
-      if (o.stop != nullptr && o.stop->load()) break;
+      if (stopped(o)) break;
       if (o.rate > 0) {
         const auto due = loop_start + std::chrono::nanoseconds(static_cast<std::int64_t>(
                                           static_cast<double>(m->log_time_ns - first) / o.rate));
         std::this_thread::sleep_until(due);
       }
-      Out& w = writers.at(m->channel_id);
+      ReplayWriter& w = writers.at(m->channel_id);
       if (w.writer->write(m->data)) {
-        ++report.published[w.topic];
+        ++report->published[w.topic];
       } else {
-        ++report.rejected[w.topic];
+        ++report->rejected[w.topic];
       }
     }
-    ++report.loops;
-  } while (o.loop && !(o.stop != nullptr && o.stop->load()));
+    ++report->loops;
+  } while (o.loop && !stopped(o));
+}
+
+}  // namespace
+
+ReplayReport replay(const ReplayOptions& o) {
+  ReplayReport report;
+  const mcap::File file = mcap::File::read(o.path);
+  report.file_problems = file.problems;
+  report.messages_lost_in_file = file.messages_lost();
+  const std::set<std::string> wanted(o.topics.begin(), o.topics.end());
+  auto participant = dds::Participant::create(o.participant);
+  ReplayWriters writers = open_writers(file, wanted, *participant, &report);
+  if (writers.empty()) return report;
+  const std::vector<const mcap::Message*> messages = messages_to_replay(file, writers, o);
+  if (messages.empty()) return report;
+  wait_for_subscribers(writers, o);
+  if (o.log) {
+    o.log("replaying " + std::to_string(messages.size()) + " messages on " +
+          std::to_string(writers.size()) + " topics at rate " + std::to_string(o.rate));
+  }
+  const auto wall_start = Clock::now();
+  publish(messages, writers, o, &report);
   // Reliable topics: let the readers have the last samples before the participant goes.
   for (auto& [id, w] : writers) (void)w.writer->wait_for_acknowledgments(std::chrono::seconds(2));
   report.duration_s = std::chrono::duration<double>(Clock::now() - wall_start).count();

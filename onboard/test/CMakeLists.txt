@@ -1,10 +1,4 @@
 # SPDX-License-Identifier: Apache-2.0
-# The plain reference extractor: the oracle of features_test and the baseline of core_bench.
-add_library(tofpilot_onboard_reference STATIC reference_features.cpp)
-target_include_directories(tofpilot_onboard_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tofpilot_onboard_reference PUBLIC tofpilot::onboard)
-tofpilot_warnings(tofpilot_onboard_reference)
-
 tofpilot_add_test(SRC golden_test.cpp LINKLIBS tofpilot::dataset LABELS golden)
 tofpilot_add_test(SRC features_test.cpp LINKLIBS tofpilot::onboard tofpilot_onboard_reference)
 tofpilot_add_test(SRC paper_policy_test.cpp LINKLIBS tofpilot::onboard)

@@ -157,34 +157,43 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
   charge_ -= (motors_on ? 1.0 + p_.speed_power_per_mps * speed : p_.idle_power) * dt_s /
              p_.hover_to_low_voltage_s;
   if (phase_ == DronePhase::kCrashed && truth_.position.z > floor_z_m_) {
-    // The wreck drops straight down, so it does not hang in the air for others to hit.
-    truth_.vz_mps -= kGravityMps2 * dt_s;
-    truth_.position.z = std::max(floor_z_m_, truth_.position.z + truth_.vz_mps * dt_s);
-    if (truth_.position.z <= floor_z_m_) truth_.vz_mps = 0.0;
+    drop_wreck(dt_s);
     return;
   }
   if (!airborne()) return;
-
   if (phase_ == DronePhase::kFalling) {
-    truth_.vz_mps -= kGravityMps2 * dt_s;
-    truth_.velocity_mps = truth_.velocity_mps * std::exp(-dt_s / 0.5);
-    truth_.position.x += truth_.velocity_mps.x * dt_s;
-    truth_.position.y += truth_.velocity_mps.y * dt_s;
-    truth_.position.z += truth_.vz_mps * dt_s;
-    est_position_ = est_position_ + truth_.velocity_mps * dt_s;
-    if (truth_.position.z <= floor_z_m_) {
-      truth_.position.z = floor_z_m_;
-      truth_.velocity_mps = {};
-      truth_.vz_mps = 0.0;
-      truth_.yaw_rate_rad_s = 0.0;
-      phase_ = DronePhase::kLanded;
-    }
+    free_fall(dt_s);
     return;
   }
+  Demand demand;
+  if (!advance_phase(dt_s, now_s, &demand)) return;
+  fly(dt_s, demand, near_wall);
+}
 
-  Vec2 v_cmd{};  // world frame
-  double yaw_rate_cmd = 0.0;
-  bool level_out = false;
+void DroneModel::drop_wreck(double dt_s) noexcept {
+  // The wreck drops straight down, so it does not hang in the air for others to hit.
+  truth_.vz_mps -= kGravityMps2 * dt_s;
+  truth_.position.z = std::max(floor_z_m_, truth_.position.z + truth_.vz_mps * dt_s);
+  if (truth_.position.z <= floor_z_m_) truth_.vz_mps = 0.0;
+}
+
+void DroneModel::free_fall(double dt_s) noexcept {
+  truth_.vz_mps -= kGravityMps2 * dt_s;
+  truth_.velocity_mps = truth_.velocity_mps * std::exp(-dt_s / 0.5);
+  truth_.position.x += truth_.velocity_mps.x * dt_s;
+  truth_.position.y += truth_.velocity_mps.y * dt_s;
+  truth_.position.z += truth_.vz_mps * dt_s;
+  est_position_ = est_position_ + truth_.velocity_mps * dt_s;
+  if (truth_.position.z <= floor_z_m_) {
+    truth_.position.z = floor_z_m_;
+    truth_.velocity_mps = {};
+    truth_.vz_mps = 0.0;
+    truth_.yaw_rate_rad_s = 0.0;
+    phase_ = DronePhase::kLanded;
+  }
+}
+
+bool DroneModel::advance_phase(double dt_s, double now_s, Demand* demand) noexcept {
   switch (phase_) {
     case DronePhase::kTakingOff:
       z_sp_ = std::min(takeoff_target_z_, z_sp_ + p_.takeoff_speed_mps * dt_s);
@@ -201,13 +210,13 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
         landing_cause_ = LandingCause::kWatchdog;
         fall_height_m_ = truth_.position.z - floor_z_m_;
         locked_ = true;
-        return;
+        return false;
       }
       if (silent_s <= p_.hold_timeout_s) {
-        v_cmd = rotate({vx_sp_, vy_sp_}, truth_.yaw_rad);
-        yaw_rate_cmd = yaw_rate_sp_;
+        demand->velocity_mps = rotate({vx_sp_, vy_sp_}, truth_.yaw_rad);
+        demand->yaw_rate_rad_s = yaw_rate_sp_;
       } else {
-        level_out = true;  // roll/pitch 0, yaw rate 0, x/y not controlled, height held
+        demand->level_out = true;
       }
       break;
     }
@@ -216,12 +225,15 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
       if (truth_.position.z < floor_z_m_ + p_.landing_cutoff_m) {
         phase_ = DronePhase::kFalling;  // motors off for the last centimetres
         fall_height_m_ = truth_.position.z - floor_z_m_;
-        return;
+        return false;
       }
       break;
     default: break;
   }
+  return true;
+}
 
+void DroneModel::fly(double dt_s, const Demand& demand, bool near_wall) noexcept {
   // Ornstein-Uhlenbeck drift of the estimate, exact discretisation.
   if (p_.drift_sigma_mps > 0.0) {
     const double keep = std::exp(-dt_s / p_.drift_tau_s);
@@ -230,11 +242,11 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
   }
   // The velocity controller tracks the estimate, so an estimate error becomes real drift.
   const Vec2 v_est = estimated_velocity();
-  Vec2 accel_cmd = (v_cmd - v_est) * (1.0 / p_.velocity_tau_s);
+  Vec2 accel_cmd = (demand.velocity_mps - v_est) * (1.0 / p_.velocity_tau_s);
   const double a_norm = norm(accel_cmd);
   if (a_norm > p_.max_accel_mps2) accel_cmd = accel_cmd * (p_.max_accel_mps2 / a_norm);
   // Levelled out, the drone coasts: only rotor drag slows it (it does not brake).
-  if (level_out) accel_cmd = truth_.velocity_mps * (-p_.level_drag_per_s);
+  if (demand.level_out) accel_cmd = truth_.velocity_mps * (-p_.level_drag_per_s);
   // The body has to tilt before it accelerates: first-order attitude response.
   const Vec2 accel =
       truth_.accel_mps2 + (accel_cmd - truth_.accel_mps2) * (1.0 - std::exp(-dt_s / p_.tilt_tau_s));
@@ -257,7 +269,7 @@ void DroneModel::step(double dt_s, double now_s, bool near_wall) noexcept {
   est_position_ = est_position_ + estimated_velocity() * dt_s;
 
   truth_.yaw_rate_rad_s +=
-      (yaw_rate_cmd - truth_.yaw_rate_rad_s) * (1.0 - std::exp(-dt_s / p_.yaw_rate_tau_s));
+      (demand.yaw_rate_rad_s - truth_.yaw_rate_rad_s) * (1.0 - std::exp(-dt_s / p_.yaw_rate_tau_s));
   truth_.yaw_rad = wrap_angle(truth_.yaw_rad + truth_.yaw_rate_rad_s * dt_s);
 
   truth_.vz_mps =

@@ -3,7 +3,7 @@
 # and comparison of the Cortex-M4 decisions with them. Host builds only.
 add_executable(tofpilot_m4_bench_host m4_bench_host.cpp)
 target_include_directories(tofpilot_m4_bench_host PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(tofpilot_m4_bench_host PRIVATE tofpilot::onboard tofpilot::dataset)
+target_link_libraries(tofpilot_m4_bench_host PRIVATE tofpilot::onboard tofpilot::dataset tofpilot::host)
 tofpilot_warnings(tofpilot_m4_bench_host)
 
 if(TOFPILOT_BUILD_TESTING)

@@ -34,6 +34,8 @@
 #include "bench_record.hpp"
 
 #include "tofpilot/dataset/tof_csv.hpp"
+#include "tofpilot/host/error.hpp"
+#include "tofpilot/host/exit_codes.hpp"
 #include "tofpilot/onboard/avoidance_core.hpp"
 
 namespace {
@@ -44,13 +46,13 @@ using tofpilot::onboard::AvoidanceCore;
 using tofpilot::onboard::FrameDecision;
 using tofpilot::onboard::Resolution;
 
-constexpr int kExitOk = 0;
-constexpr int kExitMismatch = 1;
-constexpr int kExitError = 2;
+using tofpilot::host::kExitOk;
+constexpr int kExitMismatch = tofpilot::host::kExitRuntime;  // the M4 and the host disagree
+constexpr int kExitError = tofpilot::host::kExitUsage;       // bad input or setup: nothing compared
 
-class Failure : public std::runtime_error {
+class Failure : public tofpilot::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using tofpilot::Error::Error;
 };
 class UsageError : public Failure {
  public:

@@ -132,8 +132,20 @@ class DroneModel {
   [[nodiscard]] double setpoint_z_m() const noexcept { return z_sp_; }
 
  private:
+  /// What the flight controller is asked to do this tick.
+  struct Demand {
+    Vec2 velocity_mps{};  ///< world frame
+    double yaw_rate_rad_s = 0.0;
+    bool level_out = false;  ///< roll/pitch 0, yaw rate 0, x/y not controlled, height held
+  };
   /// Everything of a DroneState but seq and stamp, from the given position and velocity.
   void fill_common(idl::DroneState* out, Vec2 position, Vec2 velocity) const noexcept;
+  // The steps of step().
+  void drop_wreck(double dt_s) noexcept;
+  void free_fall(double dt_s) noexcept;
+  /// Advances take-off, the watchdogs and landing; false when the motors just stopped.
+  bool advance_phase(double dt_s, double now_s, Demand* demand) noexcept;
+  void fly(double dt_s, const Demand& demand, bool near_wall) noexcept;
   DroneParams p_;
   Rng rng_;
   double floor_z_m_;
