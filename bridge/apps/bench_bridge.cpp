@@ -144,24 +144,134 @@ class FakeDrone {
   bool have_peer_ = false;
 };
 
+/// When each frame k (drone stamp k + 1 ms) first arrived on the DDS reader.
+struct Arrivals {
+  std::mutex mutex;
+  std::vector<std::int64_t> at_ns;  // 0: not yet
+  std::atomic<int> got{0};
+
+  explicit Arrivals(int frames) : at_ns(static_cast<std::size_t>(frames), 0) {}
+  void on(const idl::DepthFrame& f) {
+    const auto k = static_cast<std::int64_t>(f.drone_stamp_ns / 1'000'000u) - 1;
+    if (k < 0 || k >= static_cast<std::int64_t>(at_ns.size())) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    auto& slot = at_ns[static_cast<std::size_t>(k)];
+    if (slot == 0) {
+      slot = now_ns();
+      ++got;
+    }
+  }
+  /// Arrival minus `sent` per frame that arrived, in us; then forgets every arrival.
+  std::vector<double> latencies_us_and_reset(const std::vector<std::int64_t>& sent) {
+    std::vector<double> us;
+    std::lock_guard<std::mutex> lock(mutex);
+    for (std::size_t k = 0; k < at_ns.size() && k < sent.size(); ++k) {
+      if (at_ns[k] != 0) us.push_back(static_cast<double>(at_ns[k] - sent[k]) * 1e-3);
+    }
+    std::fill(at_ns.begin(), at_ns.end(), 0);
+    got = 0;
+    return us;
+  }
+};
+
+/// What the bridge's receive path did while the drone streamed.
+struct ReceiveRun {
+  std::uint32_t frames_published = 0;
+  std::uint64_t packets = 0;
+  double cpu_s = 0.0;                 // this thread's CPU: the receive path
+  std::vector<std::int64_t> sent_ns;  // when the drone sent each frame's last packet
+};
+
+/// The drone streams in its own thread; this one polls the client and publishes each frame,
+/// as the bridge does, until every frame is out or the time runs out.
+ReceiveRun receive_frames(const BenchArgs& a, FakeDrone& drone, CrazyflieClient& client,
+                          const Link& link, dds::Writer<idl::DepthFrame>& writer,
+                          const Arrivals& arrivals) {
+  ReceiveRun r;
+  std::thread streamer([&] {
+    r.sent_ns = drone.stream(
+        a.frames, std::chrono::nanoseconds(static_cast<std::int64_t>(a.period_ms * 1e6)));
+  });
+  const std::uint64_t packets_before = link.counters().packets_received;
+  const double cpu0 = thread_cpu_s();
+  const auto end =
+      Clock::now() + std::chrono::duration<double>(a.frames * a.period_ms * 1e-3 + 2.0);
+  while (Clock::now() < end && arrivals.got < a.frames) {
+    client.poll(std::chrono::milliseconds(2));
+    for (const protocol::TofFrameData& f : client.take_frames()) {
+      idl::DepthFrame d{};
+      d.drone_id = 1;
+      d.resolution = f.resolution;
+      d.seq = ++r.frames_published;
+      d.drone_stamp_ns = static_cast<std::uint64_t>(f.drone_ms) * 1'000'000u;
+      d.host_stamp_ns = static_cast<std::uint64_t>(now_ns());
+      d.distance_mm = f.distance_mm;
+      d.status = f.status;
+      d.nb_target = f.nb_target;
+      writer.write(d);
+    }
+    if (r.frames_published >= static_cast<std::uint32_t>(a.frames)) break;
+  }
+  r.cpu_s = thread_cpu_s() - cpu0;
+  r.packets = link.counters().packets_received - packets_before;
+  streamer.join();
+  return r;
+}
+
+/// The baseline in the same run: DDS alone, one frame written and waited for at a time.
+std::vector<double> dds_alone_us(int frames, dds::Writer<idl::DepthFrame>& writer,
+                                 Arrivals& arrivals) {
+  std::vector<double> us;
+  for (int k = 0; k < std::min(frames, 1000); ++k) {
+    const std::int64_t t0 = now_ns();
+    writer.write(frame(static_cast<std::uint32_t>(k)));
+    const auto wait_end = Clock::now() + std::chrono::milliseconds(200);
+    while (arrivals.got <= k && Clock::now() < wait_end) std::this_thread::yield();
+    std::lock_guard<std::mutex> lock(arrivals.mutex);
+    if (arrivals.at_ns[static_cast<std::size_t>(k)] != 0) {
+      us.push_back(static_cast<double>(arrivals.at_ns[static_cast<std::size_t>(k)] - t0) * 1e-3);
+    }
+  }
+  return us;
+}
+
+void print_report(const BenchArgs& a, const FakeDrone& drone, const ReceiveRun& r,
+                  const protocol::TofReassembler::Counters& tof,
+                  const std::vector<double>& bridge_us, const std::vector<double>& dds_us) {
+  const double us_per_packet =
+      r.packets == 0 ? 0.0 : r.cpu_s * 1e6 / static_cast<double>(r.packets);
+  const double p50 = percentile(bridge_us, 0.5), p99 = percentile(bridge_us, 0.99);
+  const double d50 = percentile(dds_us, 0.5), d99 = percentile(dds_us, 0.99);
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "bridge bench: %d ToF frames (%llu app-channel packets) over udp://127.0.0.1:%u, "
+                "%s; frames reassembled %llu, lost %llu, bad chunks %llu\n",
+                a.frames, static_cast<unsigned long long>(r.packets), drone.port(),
+                a.dds.describe().c_str(), static_cast<unsigned long long>(tof.frames),
+                static_cast<unsigned long long>(tof.frames_lost),
+                static_cast<unsigned long long>(tof.chunks_bad));
+  std::cout << line;
+  std::snprintf(line, sizeof line,
+                "receive path CPU: %.2f us per packet (%.0f us per 1,000 packets)\n", us_per_packet,
+                us_per_packet * 1000.0);
+  std::cout << line;
+  std::snprintf(line, sizeof line,
+                "last CRTP packet -> DDS sample: p50 %.0f us, p99 %.0f us (%zu frames); DDS "
+                "alone: p50 %.0f us, p99 %.0f us (%zu); bridge/DDS p99 ratio %.2f\n",
+                p50, p99, bridge_us.size(), d50, d99, dds_us.size(), d99 > 0 ? p99 / d99 : 0.0);
+  std::cout << line;
+  std::snprintf(line, sizeof line, "bridge: us per packet=%.2f added latency p99 us=%.0f\n",
+                us_per_packet, p99);
+  std::cout << line;
+}
+
 int run_bench_bridge(const BenchArgs& a) {
   try {
+    Arrivals arrivals(a.frames);  // outlives the reader that fills it
     auto participant = dds::Participant::create(a.dds.participant_config("tofpilot bench bridge"));
     auto writer = participant->create_writer<idl::DepthFrame>();
     auto reader = participant->create_reader<idl::DepthFrame>();
-    std::mutex mutex;
-    std::vector<std::int64_t> received(static_cast<std::size_t>(a.frames), 0);
-    std::atomic<int> got{0};
-    reader->on_sample([&](const idl::DepthFrame& f) {
-      const auto k = static_cast<std::int64_t>(f.drone_stamp_ns / 1'000'000u) - 1;
-      if (k < 0 || k >= a.frames) return;
-      std::lock_guard<std::mutex> lock(mutex);
-      auto& slot = received[static_cast<std::size_t>(k)];
-      if (slot == 0) {
-        slot = now_ns();
-        ++got;
-      }
-    });
+    reader->on_sample([&](const idl::DepthFrame& f) { arrivals.on(f); });
     const auto deadline = Clock::now() + std::chrono::seconds(10);
     while (writer->status().matched == 0 && Clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -184,87 +294,15 @@ int run_bench_bridge(const BenchArgs& a) {
                 << "\n";
       return 1;
     }
-    // Streaming: the drone in its own thread, the bridge's receive path in this one.
-    std::vector<std::int64_t> sent;
-    std::thread streamer([&] {
-      sent = drone.stream(a.frames,
-                          std::chrono::nanoseconds(static_cast<std::int64_t>(a.period_ms * 1e6)));
-    });
-    const std::uint64_t packets_before = link->counters().packets_received;
-    const double cpu0 = thread_cpu_s();
-    const auto end =
-        Clock::now() + std::chrono::duration<double>(a.frames * a.period_ms * 1e-3 + 2.0);
-    std::uint32_t seq = 0;
-    while (Clock::now() < end && got < a.frames) {
-      client.poll(std::chrono::milliseconds(2));
-      for (const protocol::TofFrameData& f : client.take_frames()) {
-        idl::DepthFrame d{};
-        d.drone_id = 1;
-        d.resolution = f.resolution;
-        d.seq = ++seq;
-        d.drone_stamp_ns = static_cast<std::uint64_t>(f.drone_ms) * 1'000'000u;
-        d.host_stamp_ns = static_cast<std::uint64_t>(now_ns());
-        d.distance_mm = f.distance_mm;
-        d.status = f.status;
-        d.nb_target = f.nb_target;
-        writer->write(d);
-      }
-      if (seq >= static_cast<std::uint32_t>(a.frames)) break;
-    }
-    const double cpu_s = thread_cpu_s() - cpu0;
-    const std::uint64_t packets = link->counters().packets_received - packets_before;
-    streamer.join();
+    const ReceiveRun run = receive_frames(a, drone, client, *link, *writer, arrivals);
     // Wait (bounded) for the last samples, then DDS alone in the same run.
     const auto settle = Clock::now() + std::chrono::seconds(2);
-    while (got < static_cast<int>(seq) && Clock::now() < settle) {
+    while (arrivals.got < static_cast<int>(run.frames_published) && Clock::now() < settle) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    std::vector<double> bridge_us;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      for (std::size_t k = 0; k < received.size() && k < sent.size(); ++k) {
-        if (received[k] != 0)
-          bridge_us.push_back(static_cast<double>(received[k] - sent[k]) * 1e-3);
-      }
-      std::fill(received.begin(), received.end(), 0);
-    }
-    got = 0;
-    std::vector<double> dds_us;
-    for (int k = 0; k < std::min(a.frames, 1000); ++k) {
-      const std::int64_t t0 = now_ns();
-      writer->write(frame(static_cast<std::uint32_t>(k)));
-      const auto wait_end = Clock::now() + std::chrono::milliseconds(200);
-      while (got <= k && Clock::now() < wait_end) std::this_thread::yield();
-      std::lock_guard<std::mutex> lock(mutex);
-      if (received[static_cast<std::size_t>(k)] != 0) {
-        dds_us.push_back(static_cast<double>(received[static_cast<std::size_t>(k)] - t0) * 1e-3);
-      }
-    }
-    const auto& tof = client.tof_counters();
-    const double us_per_packet = packets == 0 ? 0.0 : cpu_s * 1e6 / static_cast<double>(packets);
-    const double p50 = percentile(bridge_us, 0.5), p99 = percentile(bridge_us, 0.99);
-    const double d50 = percentile(dds_us, 0.5), d99 = percentile(dds_us, 0.99);
-    char line[512];
-    std::snprintf(line, sizeof line,
-                  "bridge bench: %d ToF frames (%llu app-channel packets) over udp://127.0.0.1:%u, "
-                  "%s; frames reassembled %llu, lost %llu, bad chunks %llu\n",
-                  a.frames, static_cast<unsigned long long>(packets), drone.port(),
-                  a.dds.describe().c_str(), static_cast<unsigned long long>(tof.frames),
-                  static_cast<unsigned long long>(tof.frames_lost),
-                  static_cast<unsigned long long>(tof.chunks_bad));
-    std::cout << line;
-    std::snprintf(line, sizeof line,
-                  "receive path CPU: %.2f us per packet (%.0f us per 1,000 packets)\n",
-                  us_per_packet, us_per_packet * 1000.0);
-    std::cout << line;
-    std::snprintf(line, sizeof line,
-                  "last CRTP packet -> DDS sample: p50 %.0f us, p99 %.0f us (%zu frames); DDS "
-                  "alone: p50 %.0f us, p99 %.0f us (%zu); bridge/DDS p99 ratio %.2f\n",
-                  p50, p99, bridge_us.size(), d50, d99, dds_us.size(), d99 > 0 ? p99 / d99 : 0.0);
-    std::cout << line;
-    std::snprintf(line, sizeof line, "bridge: us per packet=%.2f added latency p99 us=%.0f\n",
-                  us_per_packet, p99);
-    std::cout << line;
+    const std::vector<double> bridge_us = arrivals.latencies_us_and_reset(run.sent_ns);
+    const std::vector<double> dds_us = dds_alone_us(a.frames, *writer, arrivals);
+    print_report(a, drone, run, client.tof_counters(), bridge_us, dds_us);
     reader.reset();
     writer.reset();
     participant.reset();

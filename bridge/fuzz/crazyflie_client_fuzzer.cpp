@@ -14,6 +14,7 @@
 #include "tofpilot/bridge/crazyflie_client.hpp"
 
 using namespace tofpilot::bridge;
+namespace protocol = tofpilot::protocol;
 
 namespace {
 

@@ -21,6 +21,7 @@ void check(bool ok) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace tofpilot::onboard;
+  namespace dataset = tofpilot::dataset;
   const std::string text(reinterpret_cast<const char*>(data), size);
   std::vector<dataset::TofRecordFrame> frames;
   try {

@@ -72,6 +72,12 @@ Scene::Scene(const World& world, double cell_m) : world_(&world), cell_m_(cell_m
   }
   if (n == 0) return;
   origin_ = all.min;
+  choose_cell_size(all);
+  build_index();
+  build_empty_runs();
+}
+
+void Scene::choose_cell_size(const Aabb& all) {
   // Keep the index to a few million cells and references whatever the world holds: coarser
   // cells until both fit (large footprints are referenced from every cell they cover).
   constexpr double kMaxCells = 4.0e6;
@@ -92,6 +98,9 @@ Scene::Scene(const World& world, double cell_m) : world_(&world), cell_m_(cell_m
   }
   nx_ = std::max(1, static_cast<int>(std::ceil((all.max.x - all.min.x) / cell_m_ + 1e-9)));
   ny_ = std::max(1, static_cast<int>(std::ceil((all.max.y - all.min.y) / cell_m_ + 1e-9)));
+}
+
+void Scene::build_index() {
   // Two passes (count, fill) so the index is two flat arrays.
   std::vector<std::uint32_t> counts(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_));
   auto span_of = [&](const Aabb& b, int* x0, int* y0, int* x1, int* y1) {
@@ -113,12 +122,15 @@ Scene::Scene(const World& world, double cell_m) : world_(&world), cell_m_(cell_m
     offset += counts[i];
   }
   refs_.resize(offset);
-  for (std::uint32_t i = 0; i < n; ++i) {
+  for (std::uint32_t i = 0; i < boxes_.size(); ++i) {
     int x0, y0, x1, y1;
     span_of(boxes_[i], &x0, &y0, &x1, &y1);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) refs_[cells_[static_cast<std::size_t>(y * nx_ + x)].end++] = i;
   }
+}
+
+void Scene::build_empty_runs() {
   // Chebyshev distance (in cells) from each cell to the nearest occupied one, so rays cross
   // open space in jumps: two chamfer passes, exact for the 8-neighbourhood metric.
   constexpr std::uint8_t kFar = 255;

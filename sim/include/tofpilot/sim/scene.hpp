@@ -85,6 +85,11 @@ class Scene {
     std::uint32_t begin = 0;
     std::uint32_t end = 0;
   };
+  // The steps of the constructor: the grid's cell size for the world's extent `all`, the
+  // obstacles referenced per cell, the distance from each cell to the nearest occupied one.
+  void choose_cell_size(const Aabb& all);
+  void build_index();
+  void build_empty_runs();
   // A fresh stamp for "each obstacle once" queries.
   std::uint32_t next_query() const noexcept;
   // Calls visit(obstacle index) once for every obstacle referenced by the cells within reach_m
