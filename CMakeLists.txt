@@ -65,6 +65,6 @@ if(NOT TOFPILOT_ONBOARD_ONLY)
   add_subdirectory(ground)    # the ground station, recording and replay
   add_subdirectory(cli)       # the `tofpilot` executable
   add_subdirectory(tests)     # test support and cross-component tests
-  tofpilot_write_target_dirs()
 endif()
+tofpilot_write_target_dirs()
 tofpilot_write_drone_code_list()

@@ -69,6 +69,10 @@ function(tofpilot_add_test)
       endif()
     endif()
     if(NOT ARG_NETNS)
+      if(ARG_NAME OR ARG_TIMEOUT OR ARG_SERIAL)
+        message(FATAL_ERROR "tofpilot_add_test(SRC ${ARG_SRC}): NAME, TIMEOUT and SERIAL apply to "
+                            "one CTest test; without NETNS every gtest case is its own")
+      endif()
       gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_LIST ${target}_TESTS
                            EXTRA_ARGS ${ARG_ARGS})
       # Labels are set after discovery from the discovered list: passed through

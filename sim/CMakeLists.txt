@@ -21,11 +21,14 @@ target_link_libraries(tofpilot_sim PUBLIC tofpilot::onboard tofpilot::avoid tofp
                       tofpilot::world tofpilot::host PRIVATE tofpilot::svg)
 tofpilot_warnings(tofpilot_sim)
 
+# In its own folder, with its own include directory: what links only tofpilot::sim cannot see
+# the DDS and UDP headers.
 add_library(tofpilot_sim_transport STATIC
-  src/transport/crtp_udp.cpp
-  src/transport/dds_lockstep.cpp
-  src/transport/dds_paced.cpp)
+  transport/src/crtp_udp.cpp
+  transport/src/dds_lockstep.cpp
+  transport/src/dds_paced.cpp)
 add_library(tofpilot::sim_transport ALIAS tofpilot_sim_transport)
+target_include_directories(tofpilot_sim_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/transport/include)
 target_link_libraries(tofpilot_sim_transport PUBLIC tofpilot::sim tofpilot::dds tofpilot::emulator
                       tofpilot::host)
 tofpilot_warnings(tofpilot_sim_transport)

@@ -23,7 +23,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "dds_testing/extreme_values.hpp"  // idl/dds/test
+#include "dds_testing/extreme_values.hpp"  // dds/test
 #include "testing/cli_runner.hpp"
 
 #include "tofpilot/dds/participant.hpp"

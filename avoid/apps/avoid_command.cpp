@@ -13,6 +13,7 @@
 #include "tofpilot/avoid/avoid_participant.hpp"
 #include "tofpilot/avoid/commands.hpp"
 #include "tofpilot/dds/cli_options.hpp"
+#include "tofpilot/host/exit_codes.hpp"
 #include "tofpilot/host/signals.hpp"
 
 namespace tofpilot::avoid::cli {
@@ -61,7 +62,7 @@ int run_avoid(const AvoidArgs& a) {
   if (!parse_drones(a.drones, &options.drones, &bad)) {
     std::cerr << "error: --drones: '" << bad
               << "' is not a drone id 0-65535 (all, or e.g. 1,2,5)\n";
-    return 2;
+    return host::kExitUsage;
   }
   options.dds = a.dds.participant_config("tofpilot avoid");
   options.service.params.max_vx_mps = a.vmax;
@@ -82,7 +83,7 @@ int run_avoid(const AvoidArgs& a) {
               << " depth frames\n";
   } catch (const dds::DdsError& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return 1;
+    return host::kExitRuntime;
   }
   return 0;
 }

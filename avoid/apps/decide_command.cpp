@@ -15,6 +15,7 @@
 #include "tofpilot/avoid/commands.hpp"
 #include "tofpilot/dataset/decisions.hpp"
 #include "tofpilot/dataset/tof_csv.hpp"
+#include "tofpilot/host/exit_codes.hpp"
 
 namespace tofpilot::avoid::cli {
 namespace {
@@ -55,14 +56,14 @@ void print_summary(std::ostream& os, const std::string& source, const DecideSumm
 int run_decide(const DecideOptions& options, std::ostream& out, std::ostream& err) {
   if (options.policy != "paper") {
     err << "tofpilot decide: error: unknown policy '" << options.policy << "' (available: paper)\n";
-    return 2;
+    return host::kExitUsage;
   }
   std::vector<TofRecordFrame> frames;
   try {
     frames = dataset::read_tof_csv(options.tof_csv);
   } catch (const dataset::TofCsvError& e) {
     err << "tofpilot decide: error: " << e.what() << "\n";
-    return 1;
+    return host::kExitRuntime;
   }
 
   // Write to a temporary file beside the target and rename at the end, so a failed run
@@ -76,7 +77,7 @@ int run_decide(const DecideOptions& options, std::ostream& out, std::ostream& er
     if (!file) {
       err << "tofpilot decide: error: " << options.out_csv.string() << ": cannot open for writing: "
           << std::error_code(errno, std::generic_category()).message() << "\n";
-      return 1;
+      return host::kExitRuntime;
     }
   }
   std::ostream& csv = options.out_csv.empty() ? out : file;
@@ -95,7 +96,7 @@ int run_decide(const DecideOptions& options, std::ostream& out, std::ostream& er
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
     }
-    return 1;
+    return host::kExitRuntime;
   }
   if (!tmp.empty()) {
     file.close();
@@ -105,7 +106,7 @@ int run_decide(const DecideOptions& options, std::ostream& out, std::ostream& er
       err << "tofpilot decide: error: cannot move " << tmp.string() << " to "
           << options.out_csv.string() << ": " << ec.message() << "\n";
       std::filesystem::remove(tmp, ec);
-      return 1;
+      return host::kExitRuntime;
     }
   }
   if (!options.quiet) {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // `tofpilot bench bridge`: the bridge's receive path over UDP on loopback. An emulated Crazyflie
-// (sim/) streams ToF frames on the app channel; the bridge's client reassembles them and
+// (emulator/) streams ToF frames on the app channel; the bridge's client reassembles them and
 // publishes DepthFrame on DDS; a reader in the same process takes them. Measured: the bridge
 // thread's CPU per CRTP packet, and the latency from the frame's last CRTP packet leaving the
 // drone to the DDS sample, next to DDS alone (the same DepthFrame written and read) in the same
@@ -27,6 +27,7 @@
 #include "tofpilot/dds/participant.hpp"
 #include "tofpilot/emulator/emulated_crazyflie.hpp"
 #include "tofpilot/host/error.hpp"
+#include "tofpilot/host/exit_codes.hpp"
 
 namespace tofpilot::bridge::cli {
 
@@ -292,7 +293,7 @@ int run_bench_bridge(const BenchArgs& a) {
     if (!ok) {
       std::cerr << "error: bench bridge: the emulated drone did not connect: " << client.error()
                 << "\n";
-      return 1;
+      return host::kExitRuntime;
     }
     const ReceiveRun run = receive_frames(a, drone, client, *link, *writer, arrivals);
     // Wait (bounded) for the last samples, then DDS alone in the same run.
@@ -306,10 +307,11 @@ int run_bench_bridge(const BenchArgs& a) {
     reader.reset();
     writer.reset();
     participant.reset();
-    return bridge_us.size() == static_cast<std::size_t>(a.frames) ? 0 : 1;
+    return bridge_us.size() == static_cast<std::size_t>(a.frames) ? host::kExitOk
+                                                                  : host::kExitRuntime;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return 1;
+    return host::kExitRuntime;
   }
 }
 

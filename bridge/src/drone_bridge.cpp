@@ -7,6 +7,8 @@
 #include <numbers>
 #include <thread>
 
+#include "tofpilot/host/format.hpp"
+
 namespace tofpilot::bridge {
 
 namespace {
@@ -22,11 +24,7 @@ Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
 }
 
-std::string fixed1(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.1f", v);
-  return b;
-}
+std::string fixed1(double v) { return host::fixed(v, 1); }
 
 float wrap_deg(double d) {
   while (d > 180.0) d -= 360.0;

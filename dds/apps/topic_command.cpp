@@ -18,6 +18,7 @@
 #include "tofpilot/dds/cli_options.hpp"
 #include "tofpilot/dds/commands.hpp"
 #include "tofpilot/dds/participant.hpp"
+#include "tofpilot/host/exit_codes.hpp"
 #include "tofpilot/host/signals.hpp"
 
 namespace tofpilot::dds::cli {
@@ -117,7 +118,7 @@ int run_echo(const EchoOptions& o) {
           Clock::now() - start > std::chrono::duration<double>(o.timeout_s)) {
         std::cerr << "tofpilot topic echo: nothing on '" << t.name << "' within " << o.timeout_s
                   << " s\n";
-        return 1;
+        return host::kExitRuntime;
       }
       reader->wait(100ms);
       batch.clear();
@@ -219,13 +220,13 @@ int run_pub(const PubOptions& o) {
       from_text(o.values, &msg);
     } catch (const MessageInputError& e) {
       std::cerr << "tofpilot topic pub: " << t.type_name << ": " << e.what() << "\n";
-      return 2;
+      return host::kExitUsage;
     }
     if (o.drone) msg.drone_id = *o.drone;
     if (const auto v = validate(msg); !v.ok()) {
       std::cerr << "tofpilot topic pub: the " << t.type_name << " is invalid ("
                 << to_string(v.error()) << "); see docs/topics.md#validation\n";
-      return 2;
+      return host::kExitUsage;
     }
     auto participant = make_participant(o.common, "pub");
     host::catch_stop_signals();
@@ -241,7 +242,7 @@ int run_pub(const PubOptions& o) {
     for (std::size_t n = 0; (total == 0 || n < total) && !g_stop; ++n) {
       if (!writer->write(msg)) {
         std::cerr << "tofpilot topic pub: write failed\n";
-        return 1;
+        return host::kExitRuntime;
       }
       std::cout << "publishing #" << n + 1 << ": " << to_json(msg).dump() << "\n";
       std::cout.flush();
@@ -270,7 +271,7 @@ void guarded(int* exit_code, const char* what, F&& f) {
     *exit_code = f();
   } catch (const DdsError& e) {
     std::cerr << "tofpilot topic " << what << ": " << e.what() << "\n";
-    *exit_code = 1;
+    *exit_code = host::kExitRuntime;
   }
 }
 

@@ -25,6 +25,8 @@
 #include "tofpilot/ground/commands.hpp"
 #include "tofpilot/ground/mcap.hpp"
 #include "tofpilot/host/child_process.hpp"
+#include "tofpilot/host/exit_codes.hpp"
+#include "tofpilot/host/format.hpp"
 
 namespace tofpilot::ground::cli {
 namespace {
@@ -52,11 +54,6 @@ struct RunResult {
   bool ok = true;
   std::string error;
 };
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 std::map<std::string, std::uint64_t> counts_in(const std::filesystem::path& file) {
   std::map<std::string, std::uint64_t> out;
@@ -93,7 +90,7 @@ RunResult run_once(const BenchArgs& a, const std::string& compression,
   // Both sides of discovery before the first sample (the recorder says when it matched).
   const auto discovery_end = Clock::now() + 20s;
   for (;;) {
-    const std::string l = slurp(log);
+    const std::string l = host::read_file(log);
     const bool recorder_side = l.find("tofpilot/depth: 1 writer matched") != std::string::npos &&
                                l.find("tofpilot/state: 1 writer matched") != std::string::npos &&
                                l.find("tofpilot/command: 1 writer matched") != std::string::npos;
@@ -211,7 +208,7 @@ int run_bench(const BenchArgs& a) {
     if (!r.ok) {
       std::cerr << "error: " << r.error << "\n";
       std::filesystem::remove_all(dir);
-      return 1;
+      return host::kExitRuntime;
     }
     std::uint64_t sent = 0;
     std::uint64_t got = 0;
@@ -244,7 +241,8 @@ int run_bench(const BenchArgs& a) {
   std::printf("record: samples/s=%.0f lost=%llu cpu%%=%.1f MB/s=%.2f\n",
               static_cast<double>(got) / z.seconds, static_cast<unsigned long long>(z.lost),
               100.0 * z.recorder_cpu_s / z.seconds, static_cast<double>(z.bytes) / 1e6 / z.seconds);
-  return z.lost == 0 && (runs.size() < 2 || runs.front().second.lost == 0) ? 0 : 1;
+  return z.lost == 0 && (runs.size() < 2 || runs.front().second.lost == 0) ? host::kExitOk
+                                                                           : host::kExitRuntime;
 }
 
 }  // namespace

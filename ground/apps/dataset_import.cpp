@@ -220,13 +220,16 @@ void add_object_track(TimedStates& rows, std::uint16_t channel, std::vector<Out>
 }
 
 /// Vicon: "Drone" (and "Surface", the obstacle panel, as drone 0) on tofpilot/truth.
-void add_vicon(const CsvTable& vicon, const DatasetImportOptions& o, std::uint16_t channel,
+/// `open_channel` is called once the header is known to be good.
+template <typename OpenChannel>
+void add_vicon(const CsvTable& vicon, const DatasetImportOptions& o, OpenChannel&& open_channel,
                std::vector<Out>* out) {
   const std::size_t v_name = vicon.column("name");
   const std::size_t v_t = vicon.column("timeStamp");
   const std::size_t v_p[3] = {vicon.column("posx"), vicon.column("posy"), vicon.column("posz")};
   const std::size_t v_q[4] = {vicon.column("qw"), vicon.column("qx"), vicon.column("qy"),
                               vicon.column("qz")};
+  const std::uint16_t channel = open_channel();
   std::map<std::string, TimedStates> by_object;
   for (const auto& [line, row] : vicon.rows) {
     const std::string& name = row[v_name];
@@ -332,7 +335,9 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
   if (std::filesystem::exists(rec.dir / "state_Vicon.csv")) {
     const CsvTable vicon =
         read_csv_table(rec.dir / "state_Vicon.csv", rec.shown("state_Vicon.csv"));
-    if (!vicon.rows.empty()) add_vicon(vicon, o, channel("tofpilot/truth"), &out);
+    if (!vicon.rows.empty())
+      add_vicon(
+          vicon, o, [&] { return channel("tofpilot/truth"); }, &out);
   }
   const std::filesystem::path golden = find_golden(rec, o);
   if (!golden.empty()) {

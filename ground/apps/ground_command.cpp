@@ -247,13 +247,13 @@ int run_command(const CommandArgs& a, idl::CommandMode mode) {
         std::cout << nlohmann::ordered_json{{"drone_id", o.drone_id},
                                             {"command", verb},
                                             {"confirmed", o.confirmed()},
+                                            {"latency_ms", o.latency_ms},
+                                            {"detail", o.detail},
                                             {"result", to_string(o.result)},
                                             {"flight_mode",
                                              o.flight_mode ? nlohmann::ordered_json(
                                                                  idl::to_string(*o.flight_mode))
-                                                           : nlohmann::ordered_json(nullptr)},
-                                            {"latency_ms", o.latency_ms},
-                                            {"detail", o.detail}}
+                                                           : nlohmann::ordered_json(nullptr)}}
                          .dump()
                   << "\n";
       } else {

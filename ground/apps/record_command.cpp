@@ -142,8 +142,6 @@ int run_record(const RecordArgs& a) {
   return lost == 0 ? 0 : kExitRuntime;
 }
 
-// ---- replay --------------------------------------------------------------------------------
-
 }  // namespace
 
 void add_record_command(CLI::App& app, int* exit_code) {

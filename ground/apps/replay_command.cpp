@@ -127,8 +127,6 @@ int run_into_avoid(const ReplayArgs& a) {
   return r.differing == 0 && f.problems.empty() ? 0 : kExitRuntime;
 }
 
-// ---- import-dataset --------------------------------------------------------------------------
-
 int run_replay(const ReplayArgs& a) {
   if (a.into_avoid) return run_into_avoid(a);
   ReplayOptions o;
@@ -184,8 +182,6 @@ int run_replay(const ReplayArgs& a) {
   }
   return r.complete() ? 0 : kExitRuntime;
 }
-
-// ---- inspect -------------------------------------------------------------------------------
 
 }  // namespace
 

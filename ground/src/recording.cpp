@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "tofpilot/host/outcome.hpp"
 #include "tofpilot/idl/cdr.hpp"
 
 namespace tofpilot::ground {
@@ -289,11 +290,11 @@ struct ReplayWriter {
 };
 using ReplayWriters = std::map<std::uint16_t, ReplayWriter>;  // by channel id
 
-/// Why a channel cannot be replayed ("" if it can; then `*kind` is its message kind).
-std::string why_not_replayable(const mcap::File& file, const mcap::Channel& ch,
-                               std::optional<idl::MessageKind>* kind) {
+/// Whether a channel can be replayed (then `*kind` is its message kind), or why not.
+Outcome<std::string> replayable(const mcap::File& file, const mcap::Channel& ch,
+                                std::optional<idl::MessageKind>* kind) {
   const mcap::Schema* schema = file.schema_of(ch);
-  if (schema == nullptr) return "has no schema";
+  if (schema == nullptr) return std::string("has no schema");
   if (!(*kind = kind_of_type(schema->name))) {
     return "carries '" + schema->name + "', not a tofpilot type";
   }
@@ -304,7 +305,7 @@ std::string why_not_replayable(const mcap::File& file, const mcap::Channel& ch,
     return "carries '" + schema->name + "' but the topic table gives it " +
            std::string(idl::topic_of(t->kind).type_name);
   }
-  return "";
+  return {};
 }
 
 /// A raw writer per replayable channel of the wanted topics; what is skipped is reported.
@@ -316,9 +317,9 @@ ReplayWriters open_writers(const mcap::File& file, const std::set<std::string>& 
     if (!wanted.empty() && wanted.count(ch.topic) == 0) continue;
     in_file.insert(ch.topic);
     std::optional<idl::MessageKind> kind;
-    if (const std::string why = why_not_replayable(file, ch, &kind); !why.empty()) {
+    if (const auto r = replayable(file, ch, &kind); !r.ok()) {
       report->skipped_channels.push_back("channel " + std::to_string(id) + " '" + ch.topic + "' " +
-                                         why + ": skipped");
+                                         r.error() + ": skipped");
       continue;
     }
     writers[id] = {

@@ -192,6 +192,7 @@ TEST_P(GroundOverDds, EmergencyStopReachesEveryDroneAndIsConfirmedByItsState) {
   for (const auto& o : outcomes) {
     EXPECT_EQ(o.result, CommandResult::kConfirmed) << "drone " << o.drone_id << ": " << o.detail;
     EXPECT_EQ(o.flight_mode, idl::FlightMode::kCrashed);
+    EXPECT_EQ(o.detail, "crashed");  // what `ground estop` prints
     EXPECT_GT(o.latency_ms, 0.0);
   }
   // A second stop finds them already down and says so instead of timing anything.
@@ -199,6 +200,7 @@ TEST_P(GroundOverDds, EmergencyStopReachesEveryDroneAndIsConfirmedByItsState) {
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].result, CommandResult::kAlready);
   EXPECT_EQ(again[0].flight_mode, idl::FlightMode::kCrashed);
+  EXPECT_EQ(again[0].detail, "already crashed");
 }
 
 TEST_P(GroundOverDds, ACommandNobodyObeysIsReportedUnconfirmed) {
@@ -209,12 +211,14 @@ TEST_P(GroundOverDds, ACommandNobodyObeysIsReportedUnconfirmed) {
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].result, CommandResult::kAlready);
   EXPECT_EQ(out[0].flight_mode, idl::FlightMode::kFlying);
+  EXPECT_EQ(out[0].detail, "already flying");
   // Drone 9 does not exist: no state shows anything.
   out = station_->command({9}, CommandMode::kLand, 0.0f, 300ms);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].result, CommandResult::kTimedOut);
   EXPECT_FALSE(out[0].confirmed());
   EXPECT_EQ(out[0].flight_mode, std::nullopt);
+  EXPECT_NE(out[0].detail.find("no state"), std::string::npos) << out[0].detail;
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVendorPairs, GroundOverDds, dds::testing::all_vendor_pairs(),

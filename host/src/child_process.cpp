@@ -5,7 +5,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -26,13 +28,31 @@ double seconds_of(const timeval& t) {
   return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
 }
 
-// In the child, between fork and exec: only async-signal-safe calls.
-void redirect_or_exit(const std::string& path, int fd, int flags) {
-  if (path.empty()) return;
-  const int f = open(path.c_str(), flags, 0644);
+// In the child, between fork and exec: only async-signal-safe calls (no allocation).
+void redirect_or_exit(const char* path, int fd, int flags) {
+  if (path[0] == '\0') return;
+  const int f = open(path, flags, 0644);
   if (f < 0) _exit(126);
   dup2(f, fd);
   close(f);
+}
+
+/// A bare name ("ddsperf") found on PATH, as a shell would, before the fork (execvp may
+/// allocate); the name itself if it is not found, which then fails to run (127).
+std::string resolve(const std::filesystem::path& program) {
+  const std::string name = program.string();
+  if (name.find('/') != std::string::npos) return name;
+  const char* path = std::getenv("PATH");
+  std::string dirs = path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin";
+  std::size_t start = 0;
+  while (start <= dirs.size()) {
+    const std::size_t colon = std::min(dirs.find(':', start), dirs.size());
+    const std::string dir = dirs.substr(start, colon - start);
+    const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+    start = colon + 1;
+  }
+  return name;
 }
 
 }  // namespace
@@ -52,7 +72,7 @@ ChildProcess::ChildProcess(const std::filesystem::path& program, const std::stri
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const std::string path = program.string();
+  const std::string path = resolve(program);
   pid_ = fork();
   if (pid_ < 0) {
     throw Error("cannot start `" + argv0 + (args.empty() ? "" : " " + args.front()) +
@@ -61,14 +81,9 @@ ChildProcess::ChildProcess(const std::filesystem::path& program, const std::stri
   if (pid_ == 0) {
     redirect_or_exit("/dev/null", STDIN_FILENO, O_RDONLY);
     // O_APPEND: both streams may share one file without overwriting each other.
-    redirect_or_exit(output.stdout_path, STDOUT_FILENO, O_WRONLY | O_CREAT | O_APPEND);
-    redirect_or_exit(output.stderr_path, STDERR_FILENO, O_WRONLY | O_CREAT | O_APPEND);
-    // A bare name ("ddsperf") is looked up on PATH, as a shell would.
-    if (path.find('/') == std::string::npos) {
-      execvp(path.c_str(), argv.data());
-    } else {
-      execv(path.c_str(), argv.data());
-    }
+    redirect_or_exit(output.stdout_path.c_str(), STDOUT_FILENO, O_WRONLY | O_CREAT | O_APPEND);
+    redirect_or_exit(output.stderr_path.c_str(), STDERR_FILENO, O_WRONLY | O_CREAT | O_APPEND);
+    execv(path.c_str(), argv.data());
     _exit(127);
   }
 }

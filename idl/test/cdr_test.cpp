@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The DDS-free CDR codec: round trips, the exact XCDR1 layout, XCDR2 and big-endian reading,
-// and clear errors on malformed payloads. (tests/ and idl/dds/test compare it with what both
+// and clear errors on malformed payloads. (tests/ and dds/test compare it with what both
 // vendors put on the wire.)
 #include "tofpilot/idl/cdr.hpp"
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Host cost of the per-frame path over every dataset frame, against the plain reference
-// extractor (tests/testing/reference_features) run in the same process as the baseline.
+// extractor (onboard/test/reference_features) run in the same process as the baseline.
 // Prints "ratio ..." lines after the table.
 #include <cstdio>
 #include <filesystem>

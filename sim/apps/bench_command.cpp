@@ -10,6 +10,7 @@
 
 #include "sim_cli.hpp"
 
+#include "tofpilot/host/exit_codes.hpp"
 #include "tofpilot/sim/paper_controller.hpp"
 #include "tofpilot/sim/runner.hpp"
 #include "tofpilot/sim/world_types.hpp"
@@ -23,7 +24,7 @@ int run_bench(double sim_seconds, const std::string& world_name) {
     world = load_world(world_name);
   } catch (const WorldError& e) {
     std::cerr << "error: " << e.what() << "\n";
-    return 2;
+    return host::kExitUsage;
   }
   constexpr int kCounts[] = {1, 10, 100};
   // Small swarms finish in milliseconds: fly them several times (from different spawns) so
@@ -34,7 +35,7 @@ int run_bench(double sim_seconds, const std::string& world_name) {
   if (world.spawns.size() < 100) {
     std::cerr << "error: --world: '" << world.name << "' has " << world.spawns.size()
               << " spawns; the bench needs 100\n";
-    return 2;
+    return host::kExitUsage;
   }
   for (int k = 0; k < 3; ++k) {
     const int n = kCounts[k];

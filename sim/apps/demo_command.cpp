@@ -24,6 +24,7 @@
 
 #include "tofpilot/host/child_process.hpp"
 #include "tofpilot/host/exit_codes.hpp"
+#include "tofpilot/host/format.hpp"
 #include "tofpilot/host/signals.hpp"
 #include "tofpilot/sim/commands.hpp"
 #include "tofpilot/sim/world_types.hpp"
@@ -49,24 +50,13 @@ struct DemoArgs {
   std::string swarm_guard = "on";
 };
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+std::string num(double v) { return host::shortest(v); }
 
 /// One participant: `tofpilot <args>`, by the name its log file has.
 struct Child {
   std::string name;
   host::ChildProcess process;
 };
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// The three command lines and where their output goes.
 struct DemoPlan {
@@ -221,7 +211,7 @@ int run_demo(const DemoArgs& a) {
   const bool all_clean = stop_participants(children);
 
   const std::string& out = plan.out;
-  std::cout << "\n" << slurp(out + "/summary.txt");
+  std::cout << "\n" << host::read_file(out + "/summary.txt");
   bool ok = true;
   for (const auto& c : children) {
     const bool fine = c.process.exited_cleanly();

@@ -51,6 +51,16 @@ std::string_view to_string(DronePhase phase) noexcept {
   return "?";
 }
 
+std::string_view to_string(LandingCause cause) noexcept {
+  switch (cause) {
+    case LandingCause::kNone: return "";
+    case LandingCause::kLandCommand: return "land_command";
+    case LandingCause::kWatchdog: return "watchdog";
+    case LandingCause::kEmergencyStop: return "emergency_stop";
+  }
+  return "?";
+}
+
 DroneModel::DroneModel(const DroneParams& params, Vec2 spawn, double yaw_rad, double floor_z_m,
                        std::uint64_t seed, int index)
     : p_(params),

@@ -309,6 +309,7 @@ TEST(Engine, ScriptedFlightIntoAWallCrashesAndEndsTheRun) {
     const std::string m(to_string(material));
     EXPECT_TRUE(s.crashed);
     EXPECT_EQ(s.crash_kind, CrashKind::kObstacle);
+    EXPECT_EQ(s.crash_cause, "obstacle 'board' (" + m + ")");  // the JSON's crash_cause
     EXPECT_EQ(s.crash_material, material);
     EXPECT_EQ(s.crash_with, "board");
     EXPECT_EQ(crash_label(s), m);
@@ -383,6 +384,7 @@ TEST(Engine, WatchdogDropsADroneWhoseControllerFallsSilentAndThatIsACrash) {
   const FlightSummary s = sim.summaries().front();
   EXPECT_TRUE(s.crashed);
   EXPECT_EQ(s.crash_kind, CrashKind::kFall) << s.crash_cause;
+  EXPECT_NE(s.crash_cause.find("watchdog"), std::string::npos) << s.crash_cause;
   EXPECT_EQ(s.landing_reason, LandingReason::kNone);
   EXPECT_EQ(sim.drone(0).landing_cause(), LandingCause::kWatchdog);
   EXPECT_EQ(sim.drone(0).phase(), DronePhase::kCrashed);
@@ -455,6 +457,8 @@ TEST(Engine, DronesFlownHeadOnCrashIntoEachOther) {
   EXPECT_EQ(s[1].crash_kind, CrashKind::kDrone);
   EXPECT_EQ(s[0].crash_with, "2");
   EXPECT_EQ(s[1].crash_with, "1");
+  EXPECT_EQ(s[0].crash_cause, "drone 2");
+  EXPECT_EQ(s[1].crash_cause, "drone 1");
   EXPECT_DOUBLE_EQ(s[0].crash_time_s, s[1].crash_time_s);
   // They meet in the middle, bodies touching.
   EXPECT_NEAR(s[0].crash_position.x, 1.5 - kBodyRadiusM, 0.01);
@@ -605,6 +609,7 @@ TEST(Engine, WalkingPersonWaitsWhileAFlyingDroneIsInFront) {
   EXPECT_TRUE(s.crashed);
   EXPECT_EQ(s.crash_kind, CrashKind::kPerson);
   EXPECT_EQ(s.crash_with, "walker");
+  EXPECT_EQ(s.crash_cause, "person 'walker'");
 }
 
 TEST(Engine, TriggeredPersonStepsInWhenADroneComesCloseAndIsHit) {
@@ -629,6 +634,7 @@ TEST(Engine, TriggeredPersonStepsInWhenADroneComesCloseAndIsHit) {
   EXPECT_TRUE(s.crashed);
   EXPECT_EQ(s.crash_kind, CrashKind::kPerson);
   EXPECT_EQ(s.crash_with, "jumper");
+  EXPECT_EQ(s.crash_cause, "person 'jumper'");
   EXPECT_NEAR(sim.person_positions()[0].x, 5.0, 1e-9);
   EXPECT_NEAR(sim.person_positions()[0].y, 0.0, 1e-9);  // walked once and stays
   EXPECT_NEAR(s.crash_position.x, 5.0 - 0.2 - kBodyRadiusM, 0.02);

@@ -37,6 +37,9 @@ std::string escape(std::string_view text) {
 }
 
 void append_number(std::string& out, double v) {
+  // NaN, infinities and absurd magnitudes (a corrupt recording) would overflow the rounding:
+  // they are drawn at 0 rather than producing invalid markup.
+  if (!std::isfinite(v) || std::fabs(v) > 1e15) v = 0.0;
   long long tenths = std::llround(v * 10.0);
   if (tenths < 0) {
     out += '-';

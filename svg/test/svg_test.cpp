@@ -40,6 +40,13 @@ TEST(SvgNumbers, TenthsWithoutTrailingZeroAndNeverNegativeZero) {
   s += ' ';
   append_number(s, 0.04);
   EXPECT_EQ(s, "12 -3.3 0");  // llround: -3.25 -> -33 tenths
+  std::string odd;
+  for (const double v : {std::numeric_limits<double>::quiet_NaN(),
+                         std::numeric_limits<double>::infinity(), -1e300}) {
+    append_number(odd, v);
+    odd += ' ';
+  }
+  EXPECT_EQ(odd, "0 0 0 ");  // never an overflow (UBSan) or "nan" in the markup
   EXPECT_EQ(fixed(-0.0004, 2), "0.00");
   EXPECT_EQ(fixed(1.005, 1), "1.0");
   EXPECT_EQ(trimmed(1.50, 2), "1.5");

@@ -10,16 +10,13 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include "tofpilot/host/format.hpp"
+
 namespace tofpilot::testing {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string slurp(const fs::path& path) { return host::read_file(path); }
 
 ScratchDir::ScratchDir(const std::string& prefix) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

@@ -12,7 +12,7 @@
 
 namespace tofpilot::testing {
 
-class ChildProcess : public host::ChildProcess {
+class ChildProcess final : public host::ChildProcess {
  public:
   /// Starts `program args...` with stdout and stderr appended to `log`, stdin from /dev/null;
   /// with `stdout_file`, stdout goes there instead (a command's --json output, say).

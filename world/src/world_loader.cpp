@@ -24,6 +24,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "tofpilot/host/format.hpp"
 #include "tofpilot/world/world.hpp"
 
 #ifndef TOFPILOT_SIM_WORLDS_DIR
@@ -143,11 +144,7 @@ std::string join(Keys names) {
   return out;
 }
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(6) << v;
-  return s.str();
-}
+std::string num(double v) { return host::shortest(v); }
 
 // Distances in messages, to the millimetre.
 std::string mm(double v) { return num(std::round(v * 1000.0) / 1000.0); }

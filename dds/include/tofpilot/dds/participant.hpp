@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // tofpilot::dds — the small vendor-neutral DDS layer every component uses. It hides Fast DDS
-// and Cyclone DDS completely (no vendor header outside idl/dds/src), picks the vendor at run
+// and Cyclone DDS completely (no vendor header outside dds/src), picks the vendor at run
 // time, applies the QoS of the topic table, keeps traffic on loopback unless LAN is asked for,
 // and validates every sample that crosses it.
 #pragma once

@@ -1,12 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
-// Number formatting for command output.
+// Numbers and files for command output.
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 namespace tofpilot::host {
 
 /// `v` with exactly `decimals` decimals ("%.*f").
 [[nodiscard]] std::string fixed(double v, int decimals);
+/// `v` in the shortest of fixed and exponent form, 6 significant digits ("%g": 0.5, 1e+06), as
+/// a command line or a message gives it back.
+[[nodiscard]] std::string shortest(double v);
+/// The whole file as bytes; "" when it cannot be read.
+[[nodiscard]] std::string read_file(const std::filesystem::path& path);
 
 }  // namespace tofpilot::host

@@ -3,6 +3,7 @@
 // success, or the reason it failed. docs/style.md, "Errors".
 #pragma once
 
+#include <cassert>
 #include <optional>
 #include <utility>
 
@@ -22,7 +23,10 @@ class [[nodiscard]] Outcome {
 
   [[nodiscard]] constexpr bool ok() const noexcept { return !error_.has_value(); }
   /// @pre !ok()
-  [[nodiscard]] constexpr const E& error() const noexcept { return *error_; }
+  [[nodiscard]] constexpr const E& error() const noexcept {
+    assert(error_.has_value());
+    return *error_;
+  }
 
   friend constexpr bool operator==(const Outcome&, const Outcome&) = default;
 

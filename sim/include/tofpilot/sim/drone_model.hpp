@@ -77,6 +77,8 @@ enum class LandingCause : std::uint8_t {
   kWatchdog,     ///< no setpoint for motors_off_timeout_s
   kEmergencyStop,
 };
+/// "", "land_command", "watchdog", "emergency_stop".
+[[nodiscard]] std::string_view to_string(LandingCause cause) noexcept;
 
 struct DroneTruth {
   Vec3 position{};

@@ -79,7 +79,8 @@ struct FlightSummary {
   Material crash_material = Material::kBrown;  ///< of the obstacle (kObstacle only)
   /// The obstacle's or person's name in the world, the other drone's id; "" otherwise.
   std::string crash_with;
-  /// For people: "obstacle 'board' (glass)", "person 'walker'", "drone 2", "ceiling", "fall: ..."
+  /// The crash in words, for people: "obstacle 'board' (glass)", "person 'walker'", "drone 2",
+  /// "ceiling", "fall: ..."
   std::string crash_cause;
   double crash_time_s = 0.0;
   Vec2 crash_position{};

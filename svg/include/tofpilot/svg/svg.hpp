@@ -17,7 +17,7 @@ void append_escaped(std::string& out, std::string_view text);
 /// `text` escaped as by append_escaped.
 [[nodiscard]] std::string escape(std::string_view text);
 /// Appends `v` rounded to a tenth, without a trailing ".0" (a tenth of a pixel is below what
-/// any viewer shows).
+/// any viewer shows); a value that is not finite or beyond 1e15 is written as 0.
 void append_number(std::string& out, double v);
 
 /// `v` with `decimals` decimals; never "-0.0".

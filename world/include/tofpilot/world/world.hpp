@@ -134,7 +134,7 @@ class WorldError : public Error {
 [[nodiscard]] World load_world_file(const std::string& path);
 /// `name_or_path` is a bundled world's name ("maze") or a path to a .yaml file.
 [[nodiscard]] World load_world(const std::string& name_or_path);
-/// Names of the bundled worlds in sim/worlds/, sorted.
+/// Names of the bundled worlds in world/worlds/, sorted.
 [[nodiscard]] std::vector<std::string> bundled_world_names();
 /// Directory holding the bundled worlds (TOFPILOT_SIM_WORLDS_DIR overrides it).
 [[nodiscard]] std::string bundled_worlds_dir();
