@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # tofpilot::host — the plumbing every host command shares: stop signals, exit codes, number
-# formatting, child processes. No tofpilot dependencies.
+# formatting, whole-file read and write, child processes. No tofpilot dependencies.
 add_library(tofpilot_host STATIC src/child_process.cpp src/format.cpp src/signals.cpp)
 add_library(tofpilot::host ALIAS tofpilot_host)
 target_include_directories(tofpilot_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,11 +13,11 @@
 #include "tofpilot/ground/recording.hpp"
 #include "tofpilot/idl/cdr.hpp"
 #include "tofpilot/idl/messages.hpp"
+#include "tofpilot/world/geometry.hpp"
 
 namespace tofpilot::ground::cli {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint64_t kNsPerMs = 1'000'000;
 
 using dataset::CsvTable;
@@ -35,7 +35,7 @@ std::uint64_t ms_to_ns(const CsvTable& csv, std::size_t line, double ms) {
 }
 
 void body_velocity(idl::DroneState* s) {
-  const double yaw = static_cast<double>(s->yaw_deg) * kPi / 180.0;
+  const double yaw = world::deg_to_rad(static_cast<double>(s->yaw_deg));
   const double vx = s->velocity_mps[0];
   const double vy = s->velocity_mps[1];
   s->body_velocity_mps[0] = static_cast<float>(std::cos(yaw) * vx + std::sin(yaw) * vy);
@@ -176,12 +176,12 @@ idl::DroneState vicon_state(const CsvTable& vicon, std::size_t line,
   const double x = vicon.number(line, row, q[1]);
   const double y = vicon.number(line, row, q[2]);
   const double z = vicon.number(line, row, q[3]);
-  s.roll_deg =
-      static_cast<float>(std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)) * 180 / kPi);
+  s.roll_deg = static_cast<float>(
+      world::rad_to_deg(std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))));
   s.pitch_deg =
-      static_cast<float>(std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0)) * 180 / kPi);
-  s.yaw_deg =
-      static_cast<float>(std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)) * 180 / kPi);
+      static_cast<float>(world::rad_to_deg(std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0))));
+  s.yaw_deg = static_cast<float>(
+      world::rad_to_deg(std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))));
   s.flight_mode = idl::FlightMode::kFlying;
   return s;
 }

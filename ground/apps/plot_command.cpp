@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -25,6 +24,7 @@
 #include "tofpilot/ground/commands.hpp"
 #include "tofpilot/ground/mcap.hpp"
 #include "tofpilot/host/exit_codes.hpp"
+#include "tofpilot/host/format.hpp"
 #include "tofpilot/idl/cdr.hpp"
 #include "tofpilot/svg/svg.hpp"
 #include "tofpilot/world/floor_plan.hpp"
@@ -551,12 +551,7 @@ int run_plot(const PlotArgs& a) {
   page.world = world ? &*world : nullptr;
   page.heatmap = heatmap_span(a, d);
 
-  std::ofstream out(a.output);
-  out << render_page(page, a);
-  if (!out) {
-    std::cerr << "error: cannot write " << a.output << "\n";
-    return kExitRuntime;
-  }
+  if (!host::write_file(a.output, render_page(page, a), std::cerr)) return kExitRuntime;
   std::cout << "wrote " << a.output << ": " << drones.size() << " drone(s), " << fixed(page.t1, 1)
             << " s" << (world ? ", on world " + world->name : std::string()) << ", heat maps "
             << fixed(page.heatmap.first, 1) << "–" << fixed(page.heatmap.second, 1) << " s\n";

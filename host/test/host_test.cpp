@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -28,13 +27,6 @@ std::filesystem::path scratch_file(const std::string& name) {
          ("tofpilot_host_test_" + std::to_string(getpid()) + "_" + name);
 }
 
-std::string read(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(ChildProcessTest, ExitStatusAndOutputFile) {
   const auto out = scratch_file("out");
   std::filesystem::remove(out);
@@ -43,7 +35,7 @@ TEST(ChildProcessTest, ExitStatusAndOutputFile) {
   EXPECT_EQ(c.wait(), 3);
   EXPECT_FALSE(c.exited_cleanly());
   EXPECT_EQ(c.exit_text(), "exit 3");
-  EXPECT_EQ(read(out), "hello\noops\n");
+  EXPECT_EQ(read_file(out), "hello\noops\n");
   std::filesystem::remove(out);
 }
 
@@ -60,10 +52,10 @@ ChildProcess trapping_shell(const std::string& trap, const std::filesystem::path
   ChildProcess c("/bin/sh", {"-c", trap + "; echo ready; while :; do sleep 0.05; done"},
                  {out.string(), ""});
   const auto end = std::chrono::steady_clock::now() + 10s;
-  while (read(out) != "ready\n" && std::chrono::steady_clock::now() < end) {
+  while (read_file(out) != "ready\n" && std::chrono::steady_clock::now() < end) {
     std::this_thread::sleep_for(5ms);
   }
-  EXPECT_EQ(read(out), "ready\n");
+  EXPECT_EQ(read_file(out), "ready\n");
   return c;
 }
 
@@ -132,6 +124,20 @@ TEST(FormatTest, FixedDecimals) {
   EXPECT_EQ(fixed(3.14159, 2), "3.14");
   EXPECT_EQ(fixed(2.5, 0), "2");  // round half to even, as printf
   EXPECT_EQ(fixed(-0.001, 1), "-0.0");
+}
+
+TEST(FormatTest, WriteFileRoundTripsAndReportsFailure) {
+  const std::filesystem::path path = scratch_file("write");
+  std::ostringstream err;
+  const std::string bytes("a\nb\0c", 5);  // binary: a NUL and a newline kept as they are
+  ASSERT_TRUE(write_file(path, bytes, err));
+  EXPECT_EQ(read_file(path), bytes);
+  EXPECT_TRUE(err.str().empty());
+  std::filesystem::remove(path);
+
+  const std::filesystem::path missing_dir = scratch_file("no_such_dir") / "out.svg";
+  EXPECT_FALSE(write_file(missing_dir, "x", err));
+  EXPECT_NE(err.str().find(missing_dir.string()), std::string::npos);
 }
 
 }  // namespace

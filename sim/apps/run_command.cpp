@@ -19,6 +19,7 @@ namespace {
 using host::fixed;
 using host::kExitRuntime;
 using host::kExitUsage;
+using host::write_file;
 
 struct RunArgs {
   std::string world;

@@ -28,6 +28,7 @@ namespace {
 using host::fixed;
 using host::kExitRuntime;
 using host::kExitUsage;
+using host::write_file;
 
 struct ServeArgs {
   std::string world;

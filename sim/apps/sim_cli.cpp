@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <utility>
@@ -96,17 +95,6 @@ std::string describe(const FlightSummary& s) {
     for (const auto& r : s.regions_reached) out << ' ' << r;
   }
   return out.str();
-}
-
-bool write_file(const std::string& path, const std::string& text, std::ostream& err) {
-  std::ofstream f(path, std::ios::binary);
-  f << text;
-  f.close();
-  if (!f) {
-    err << "error: cannot write " << path << "\n";
-    return false;
-  }
-  return true;
 }
 
 std::string option_error(const std::string& message) {

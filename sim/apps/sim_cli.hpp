@@ -37,8 +37,6 @@ class ProgressBar {
                                           std::uint64_t seed, double vmax, double sim_time_s);
 /// One drone's line of the text summary.
 [[nodiscard]] std::string describe(const FlightSummary& s);
-/// Writes `text` to `path`; false (and the error said on `err`) if that fails.
-bool write_file(const std::string& path, const std::string& text, std::ostream& err);
 /// Configuration errors name the engine's field ("tof.rate_hz: ..."); says which option set it.
 [[nodiscard]] std::string option_error(const std::string& message);
 /// Loads a world; on failure prints "error: <file>:<line>: <field>: <problem>".

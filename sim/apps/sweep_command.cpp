@@ -22,6 +22,7 @@ namespace {
 using host::fixed;
 using host::kExitRuntime;
 using host::kExitUsage;
+using host::write_file;
 
 struct SweepArgs {
   std::string world;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <iosfwd>
 #include <string>
 
 namespace tofpilot::host {
@@ -14,5 +15,8 @@ namespace tofpilot::host {
 [[nodiscard]] std::string shortest(double v);
 /// The whole file as bytes; "" when it cannot be read.
 [[nodiscard]] std::string read_file(const std::filesystem::path& path);
+/// Writes `text` to `path` (checked after close, so a failed flush counts); false, and
+/// "error: cannot write <path>" said on `err`, if that fails.
+bool write_file(const std::filesystem::path& path, const std::string& text, std::ostream& err);
 
 }  // namespace tofpilot::host
