@@ -7,6 +7,13 @@ target_include_directories(tofpilot_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_compile_features(tofpilot_host PUBLIC cxx_std_20)
 tofpilot_warnings(tofpilot_host)
 
+# tofpilot::host_cli — the number check every numeric command-line option gets (header only,
+# on CLI11; for the apps/ of components, never for libraries).
+add_library(tofpilot_host_cli INTERFACE)
+add_library(tofpilot::host_cli ALIAS tofpilot_host_cli)
+target_include_directories(tofpilot_host_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/apps/include)
+target_link_libraries(tofpilot_host_cli INTERFACE CLI11::CLI11)
+
 if(TOFPILOT_BUILD_TESTING)
   tofpilot_add_test(SRC test/host_test.cpp LINKLIBS tofpilot::host)
 endif()

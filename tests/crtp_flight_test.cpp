@@ -80,7 +80,7 @@ TEST_F(CrtpFlight, TheRadioPathFliesLikeDdsDirect) {
   {
     auto avoid = start({"avoid", "--steering", "off", "--flight-time", "12"}, "avoid1.log");
     auto sim = start({"sim", "serve", "--world", "wall", "--duration", "12", "--seed", "11",
-                      "--realtime", "--json"},
+                      "--realtime", "--end-when-landed", "--json"},
                      "direct.log");
     ASSERT_TRUE(sim->wait_for_exit(60s));
     EXPECT_EQ(sim->exit_code(), 0) << read("direct.log");
@@ -105,7 +105,7 @@ TEST_F(CrtpFlight, TheRadioPathFliesLikeDdsDirect) {
         start({"bridge", "--config", config.string(), "--toc-cache", (dir_ / "toc").string()},
               "bridge.log");
     auto sim = start({"sim", "serve", "--world", "wall", "--duration", "12", "--seed", "11",
-                      "--crtp-udp", "19850", "--json"},
+                      "--crtp-udp", "19850", "--end-when-landed", "--json"},
                      "crtp.log");
     ASSERT_TRUE(sim->wait_for_exit(60s));
     EXPECT_EQ(sim->exit_code(), 0) << read("crtp.log");

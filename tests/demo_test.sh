@@ -52,3 +52,31 @@ grep -q "(stopped)" "$work/b.out" || { cat "$work/b.out" >&2; fail "no summary a
 grep -q "every participant shut down" "$work/b.out" || fail "no shutdown line"
 grep -q "killed" "$work/b.out" && fail "a child had to be killed"
 echo "ok: Ctrl-C stopped all 3 children cleanly, summary printed"
+
+# 3. kill -9 of the demo: no child may outlive it (regression: avoid and ground monitor ran on
+#    forever). They get SIGTERM from the kernel (PR_SET_PDEATHSIG) and stop by themselves.
+"$tofpilot" demo --world maze --drones 2 --realtime --duration 60 --out "$work/c" \
+  >"$work/c.out" 2>&1 &
+demo_pid=$!
+children=""
+for _ in $(seq 1 200); do  # bounded: 20 s
+  children="$(pgrep -P "$demo_pid" | tr '\n' ' ' || true)"
+  [ "$(echo $children | wc -w)" -eq 3 ] && break
+  sleep 0.1
+done
+[ "$(echo $children | wc -w)" -eq 3 ] || fail "expected 3 children before kill -9, got: $children"
+kill -KILL "$demo_pid"
+wait "$demo_pid" 2>/dev/null || true
+demo_pid=""
+for _ in $(seq 1 100); do  # bounded: 10 s
+  alive=""
+  for c in $children; do
+    # A zombie has exited (whoever inherited it has not reaped it yet): that counts as gone.
+    state="$(awk '{print $3}' "/proc/$c/stat" 2>/dev/null || true)"
+    [ -n "$state" ] && [ "$state" != Z ] && alive="$alive $c"
+  done
+  [ -z "$alive" ] && break
+  sleep 0.1
+done
+[ -z "$alive" ] || { for c in $alive; do kill -KILL "$c" 2>/dev/null || true; done; fail "children outlived kill -9 of the demo:$alive"; }
+echo "ok: kill -9 of the demo took all 3 children with it"

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <type_traits>
 
@@ -36,23 +37,38 @@ E enum_from(const YAML::Node& node, const std::string& field) {
 template <typename T>
 T scalar_from(const YAML::Node& node, const std::string& field) {
   if (!node.IsScalar()) throw MessageInputError("field '" + field + "': expected a single value");
-  try {
-    if constexpr (std::is_same_v<T, bool>) {
+  const std::string text = node.Scalar();
+  const auto bad = [&](const std::string& why) {
+    return MessageInputError("field '" + field + "': '" + text + "' " + why);
+  };
+  if constexpr (std::is_same_v<T, bool>) {
+    try {
       return node.as<bool>();
-    } else if constexpr (std::is_floating_point_v<T>) {
-      return node.as<T>();
-    } else {
-      // Parse wide, then range-check: yaml-cpp would wrap 300 into a uint8.
-      const long long v = node.as<long long>();
-      if (v < static_cast<long long>(std::numeric_limits<T>::min()) ||
-          v > static_cast<long long>(std::numeric_limits<T>::max())) {
-        throw MessageInputError("field '" + field + "': " + std::to_string(v) + " is out of range");
-      }
-      return static_cast<T>(v);
+    } catch (const YAML::Exception&) {
+      throw bad("is not true or false");
     }
-  } catch (const YAML::Exception&) {
-    throw MessageInputError("field '" + field + "': '" + node.as<std::string>() +
-                            "' is not a valid value");
+  } else if constexpr (std::is_floating_point_v<T>) {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size()) throw bad("is not a number");
+    // A sample's floats are finite (docs/topics.md#validation); 1e300 in a float is +inf too.
+    if (!std::isfinite(v) || std::abs(v) > static_cast<double>(std::numeric_limits<T>::max())) {
+      throw bad("is not a finite number in range");
+    }
+    return static_cast<T>(v);
+  } else {
+    // Decimal digits only, parsed at the field's own width: no wrap-around of 300 into a
+    // uint8 or of -1 into a uint64, no octal or hex surprises.
+    const char* first = text.data() + (!text.empty() && text[0] == '+' ? 1 : 0);
+    const char* last = text.data() + text.size();
+    T v{};
+    const auto [ptr, ec] = std::from_chars(first, last, v);
+    if (ec == std::errc::result_out_of_range) {
+      throw bad("is out of range (" + std::to_string(std::numeric_limits<T>::min()) + ".." +
+                std::to_string(std::numeric_limits<T>::max()) + ")");
+    }
+    if (ec != std::errc() || ptr != last || first == last) throw bad("is not a whole number");
+    return v;
   }
 }
 
@@ -66,8 +82,10 @@ nlohmann::ordered_json json_of(T v) {
     return std::strtod(std::string(buf, res.ptr).c_str(), nullptr);
   } else if constexpr (std::is_same_v<T, bool>) {
     return v;
+  } else if constexpr (std::is_unsigned_v<T>) {
+    return static_cast<std::uint64_t>(v);  // a uint64 stamp past INT64_MAX stays positive
   } else {
-    return static_cast<long long>(v);
+    return static_cast<std::int64_t>(v);
   }
 }
 
@@ -128,10 +146,13 @@ YAML::Node parse(const std::string& text, const char* type) {
     return j;                                                                                      \
   }                                                                                                \
   void from_text(const std::string& text, idl::Name* out) {                                        \
-    *out = idl::Name{};                                                                            \
     const YAML::Node root = parse(text, #Name);                                                    \
+    std::set<std::string> seen;                                                                    \
     for (const auto& kv : root) {                                                                  \
       const std::string key = kv.first.as<std::string>();                                          \
+      if (!seen.insert(key).second) {                                                              \
+        throw MessageInputError("field '" + key + "' is given twice");                             \
+      }                                                                                            \
       const YAML::Node value = kv.second;                                                          \
       FIELDS(TOFPILOT_FROM_FIELD, TOFPILOT_FROM_ENUM, TOFPILOT_FROM_ARRAY)                         \
       std::string names;                                                                           \

@@ -20,10 +20,11 @@ class MessageInputError : public Error {
   using Error::Error;
 };
 
-#define TOFPILOT_JSON_DECL(Name, snake, FIELDS)                                  \
-  [[nodiscard]] nlohmann::ordered_json to_json(const idl::Name& m);              \
-  /** Fields not given stay 0; unknown fields, wrong types, out-of-range values, \
-      wrong array lengths and unknown enum names throw MessageInputError. */     \
+#define TOFPILOT_JSON_DECL(Name, snake, FIELDS)                                 \
+  [[nodiscard]] nlohmann::ordered_json to_json(const idl::Name& m);             \
+  /** Fields not given keep *out's values; unknown or repeated fields, wrong    \
+      types, out-of-range or non-finite values, wrong array lengths and unknown \
+      enum names throw MessageInputError. */                                    \
   void from_text(const std::string& yaml_or_json, idl::Name* out);
 TOFPILOT_MESSAGES(TOFPILOT_JSON_DECL)
 #undef TOFPILOT_JSON_DECL

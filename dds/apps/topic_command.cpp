@@ -208,7 +208,7 @@ struct PubOptions {
   std::optional<std::uint16_t> drone;
   double rate_hz = 1.0;
   bool once = false;
-  std::size_t times = 0;
+  std::optional<std::size_t> times;  ///< unset: until Ctrl-C
   double wait_matching_s = 2.0;
 };
 
@@ -216,6 +216,8 @@ int run_pub(const PubOptions& o) {
   const idl::TopicInfo t = resolve_topic(o.topic);
   return with_message_type(t.kind, [&]<typename Msg>() {
     Msg msg{};
+    // docs/topics.md: tools command as source 3 unless told otherwise.
+    if constexpr (std::is_same_v<Msg, idl::Command>) msg.source_id = idl::command_source::kTool;
     try {
       from_text(o.values, &msg);
     } catch (const MessageInputError& e) {
@@ -236,8 +238,8 @@ int run_pub(const PubOptions& o) {
     while (writer->status().matched == 0 && Clock::now() < wait_end && !g_stop) {
       std::this_thread::sleep_for(10ms);
     }
-    const std::size_t total = o.once ? 1 : o.times;
-    const auto period = std::chrono::duration<double>(o.rate_hz > 0 ? 1.0 / o.rate_hz : 1.0);
+    const std::size_t total = o.once ? 1 : o.times.value_or(0);          // 0: until stopped
+    const auto period = std::chrono::duration<double>(1.0 / o.rate_hz);  // checked > 0
     auto next = Clock::now();
     for (std::size_t n = 0; (total == 0 || n < total) && !g_stop; ++n) {
       if (!writer->write(msg)) {
@@ -325,9 +327,13 @@ void add_commands(CLI::App& app, int* exit_code) {
                 "fields not given are 0, enums by name")
       ->required();
   p->add_option("--drone", pub->drone, "Set drone_id");
-  p->add_option("-r,--rate", pub->rate_hz, "Publishing rate in Hz")->default_str("1");
+  p->add_option("-r,--rate", pub->rate_hz, "Publishing rate in Hz (0.001 to 1,000,000)")
+      ->check(CLI::Range(0.001, 1e6))
+      ->default_str("1");
   p->add_flag("-1,--once", pub->once, "Publish one sample and exit");
-  p->add_option("-t,--times", pub->times, "Publish this many samples and exit");
+  p->add_option("-t,--times", pub->times,
+                "Publish this many samples and exit (default: until Ctrl-C)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1'000'000'000}));
   p->add_option("--wait-matching", pub->wait_matching_s,
                 "Wait up to this many seconds for a matching reader first")
       ->default_str("2");

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `tofpilot topic` as a user runs it, across vendors. The test binary runs inside
 // tools/netns-run, so the processes it starts share a loopback-only namespace.
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -45,7 +46,8 @@ TEST_P(TopicCliTest, PubOnOneVendorIsEchoedOnTheOther) {
                      "r");
   ASSERT_NE(echo, nullptr);
   const Result pub =
-      run("topic pub tofpilot/command '{mode: velocity, vx_mps: 0.3, z_m: 0.5}' "
+      run("topic pub tofpilot/command '{mode: velocity, vx_mps: 0.3, z_m: 0.5, "
+          "stamp_ns: 18446744073709551615}' "
           "--drone 7 --times 30 --rate 20 --wait-matching 15 --dds " +
           std::string(pub_vendor) + " --domain " + domain);
   EXPECT_EQ(pub.exit_code, 0) << pub.output;
@@ -59,6 +61,10 @@ TEST_P(TopicCliTest, PubOnOneVendorIsEchoedOnTheOther) {
   EXPECT_EQ(j["mode"], "velocity");
   EXPECT_DOUBLE_EQ(j["vx_mps"].get<double>(), 0.3);
   EXPECT_DOUBLE_EQ(j["z_m"].get<double>(), 0.5);
+  // The whole uint64 range (regression: every uint64 was refused, the max printed as -1), and
+  // a tool's commands say they come from a tool (docs/topics.md: source 3) unless told.
+  EXPECT_EQ(j["stamp_ns"].get<std::uint64_t>(), 18446744073709551615ULL);
+  EXPECT_EQ(j["source_id"], 3);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVendorPairs, TopicCliTest,
@@ -108,6 +114,28 @@ TEST(TopicCliErrorsTest, BadInputIsRejectedWithTheFieldNamed) {
   r = run("topic echo tofpilot/nope --once");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("unknown topic 'tofpilot/nope'"), std::string::npos) << r.output;
+}
+
+TEST(TopicCliErrorsTest, PubRefusesWhatItUsedToReinterpret) {
+  // Each of these was accepted and silently meant something else (issue 14). Exit 2, nothing
+  // published: --wait-matching 0 would otherwise publish at once.
+  for (const char* args : {"-r 0", "-r -5", "-r nan", "-r inf", "-t -1", "-t 0", "-t 1.5",
+                           "--drone -1", "--drone 65536", "--wait-matching nan"}) {
+    const Result r =
+        run(std::string("topic pub tofpilot/command '{mode: land}' --wait-matching 0 ") + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+    EXPECT_EQ(r.output.find("publishing #"), std::string::npos) << args << ": " << r.output;
+  }
+  for (const char* values :
+       {"{seq: 1, seq: 2}",                  // a repeated key
+        "{stamp_ns: -1}",                    // negative into a uint64
+        "{stamp_ns: 18446744073709551616}",  // one past the max
+        "{seq: 010x}", "{z_m: 1e300}", "{z_m: .nan}", "{vx_mps: .inf}", "{drone_id: 1.5}"}) {
+    const Result r =
+        run(std::string("topic pub tofpilot/command '") + values + "' --wait-matching 0 --once");
+    EXPECT_EQ(r.exit_code, 2) << values << ": " << r.output;
+    EXPECT_EQ(r.output.find("publishing #"), std::string::npos) << values << ": " << r.output;
+  }
 }
 
 TEST(TopicCliErrorsTest, EchoTimesOutWhenNothingIsPublished) {

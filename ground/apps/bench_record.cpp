@@ -118,7 +118,7 @@ RunResult run_once(const BenchArgs& a, const std::string& compression,
   s.battery_v = 3.9F;
   idl::Command c{};
   c.mode = idl::CommandMode::kVelocity;
-  c.source_id = 1;
+  c.source_id = idl::command_source::kAvoid;
   c.z_m = 0.5F;
   const auto n = static_cast<std::uint16_t>(a.drones);
   const double cpu0 = rec.cpu_seconds_so_far();

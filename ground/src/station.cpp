@@ -25,7 +25,7 @@ std::string_view to_string(LinkHealth h) noexcept {
 
 namespace {
 
-constexpr std::uint16_t kGroundSource = 0;
+constexpr std::uint16_t kGroundSource = idl::command_source::kGround;
 constexpr std::uint16_t kAvoidSource = 1;
 
 std::string seconds_text(double s) {

@@ -16,6 +16,7 @@
 #include <thread>
 #include <utility>
 
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 
@@ -73,12 +74,18 @@ ChildProcess::ChildProcess(const std::filesystem::path& program, const std::stri
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
   const std::string path = resolve(program);
+  const pid_t parent = getpid();
   pid_ = fork();
   if (pid_ < 0) {
     throw Error("cannot start `" + argv0 + (args.empty() ? "" : " " + args.front()) +
                 "`: " + std::strerror(errno));
   }
   if (pid_ == 0) {
+    // Dies with its parent, however the parent ends (kill -9 included): a `tofpilot demo`
+    // killed hard must not leave `avoid` or `ground monitor` running. SIGTERM, so that a
+    // tofpilot child still stops cleanly (a recorder closes its file). If the parent is already
+    // gone, the signal would never come.
+    if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || getppid() != parent) _exit(125);
     redirect_or_exit("/dev/null", STDIN_FILENO, O_RDONLY);
     // O_APPEND: both streams may share one file without overwriting each other.
     redirect_or_exit(output.stdout_path.c_str(), STDOUT_FILENO, O_WRONLY | O_CREAT | O_APPEND);

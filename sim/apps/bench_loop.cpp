@@ -103,7 +103,7 @@ Percentiles round_trips(dds::Participant& p, bool echo, const LoopOptions& o,
   std::condition_variable cv;
   std::uint64_t last_key = UINT64_MAX;
   answers->on_sample([&](const idl::Command& c) {
-    if (!echo && c.source_id != 1) return;
+    if (!echo && c.source_id != idl::command_source::kAvoid) return;
     {
       const std::lock_guard<std::mutex> lock(m);
       last_key = echo ? c.seq : c.stamp_ns;

@@ -100,7 +100,9 @@ DemoPlan plan_demo(const DemoArgs& a, const World& world) {
                 "--dds",         a.dds,
                 "--plot",        p.plot,
                 "--positioning", a.positioning};
-  if (!p.lockstep) p.sim_args.insert(p.sim_args.end(), {"--rate", num(p.rate)});
+  // A demo is one flight: a paced serve would otherwise go on serving after the landing.
+  if (!p.lockstep)
+    p.sim_args.insert(p.sim_args.end(), {"--rate", num(p.rate), "--end-when-landed"});
   p.sim_args.insert(p.sim_args.end(), dds.begin(), dds.end());
   const bool tty = isatty(STDOUT_FILENO) != 0;
   p.monitor_args = {"ground", "monitor", "--dds", a.dds, "--interval", tty ? "0.5" : "10"};

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -50,6 +51,7 @@ struct ServeArgs {
   bool hold_after_given = false;
   bool land_after_given = false;
   int crtp_udp_port = 0;  // 0: the drones speak DDS
+  bool end_when_landed = false;
 };
 
 std::atomic<bool>& g_serve_stop = host::stop_flag();  // SIGINT, SIGTERM
@@ -311,7 +313,13 @@ int run_serve(const ServeArgs& a) {
   if (!serve_args_ok(a, rate)) return kExitUsage;
   host::catch_stop_signals();
   try {
-    const SimConfig config = make_sim_config(world, options);
+    SimConfig config = make_sim_config(world, options);
+    // Paced runs are services (drones may land and take off again, a cflib or bridge user
+    // connects when they like): they end at --duration + 20 s if given, or when stopped.
+    if (rate > 0.0 && !a.end_when_landed) {
+      config.end_when_all_down = false;
+      if (std::isnan(a.duration)) config.max_time_s = std::numeric_limits<double>::infinity();
+    }
     if (a.crtp_udp_port != 0) return run_serve_crtp(a, world, config, dds_config, rate);
     if (rate <= 0.0) return run_serve_lockstep(a, world, config, dds_config);
     return run_serve_paced(a, world, config, dds_config, rate);
@@ -354,7 +362,8 @@ void add_serve_command(CLI::App* sim, int* exit_code) {
       ->capture_default_str();
   serve
       ->add_option("--duration", serve_args->duration,
-                   "Flight time in s; the run ends 20 s later (default: the world's)")
+                   "Flight time in s; the run ends 20 s later (default: the world's; paced "
+                   "runs without --end-when-landed: no end until Ctrl-C)")
       ->check(CLI::Range(1.0, 86400.0));
   dds::add_dds_options(serve, &serve_args->dds);
   serve->add_flag("--no-takeoff", serve_args->no_takeoff,
@@ -398,6 +407,10 @@ void add_serve_command(CLI::App* sim, int* exit_code) {
   serve->add_option("--positioning", serve_args->positioning, "flow, absolute or world")
       ->check(CLI::IsMember({"flow", "absolute", "world"}))
       ->capture_default_str();
+  serve->add_flag("--end-when-landed", serve_args->end_when_landed,
+                  "Paced and --crtp-udp: end once every drone has flown and is down again (a "
+                  "flight, as lockstep always is); without it a paced run is a service that "
+                  "ends at --duration + 20 s, or only when stopped if --duration is not given");
   serve->add_flag("--json", serve_args->json, "One JSON object per drone on stdout");
   serve->add_option("--plot", serve_args->plot, "Write an SVG floor plan with the trajectories");
   serve

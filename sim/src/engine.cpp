@@ -98,7 +98,7 @@ void SimConfig::validate(const World& world) const {
   if (!(state_rate_hz > 0.0) || std::abs(per_state - std::round(per_state)) > 1e-6) {
     fail("state_rate_hz", "the tick rate must be a multiple of the state rate");
   }
-  if (!(max_time_s > 0.0)) fail("max_time_s", "must be > 0");
+  if (!(max_time_s > 0.0)) fail("max_time_s", "must be > 0 (infinity: no end)");
   if (!(track_rate_hz > 0.0 && track_rate_hz <= tick_hz))
     fail("track_rate_hz", "must be in (0, tick_hz]");
   if (static_cast<int>(first_drone_id) + drones - 1 > 65535)
@@ -121,7 +121,9 @@ struct Simulation::Impl {
         1, static_cast<std::uint64_t>(std::llround(config.tick_hz / config.track_rate_hz)));
     latency_ticks = static_cast<std::uint64_t>(std::llround(config.tof.latency_s * config.tick_hz));
     latency_ticks = std::min(latency_ticks, ticks_per_frame - 1);
-    max_ticks = static_cast<std::uint64_t>(std::llround(config.max_time_s * config.tick_hz));
+    max_ticks = std::isfinite(config.max_time_s)
+                    ? static_cast<std::uint64_t>(std::llround(config.max_time_s * config.tick_hz))
+                    : std::numeric_limits<std::uint64_t>::max();
     dt_s = 1.0 / config.tick_hz;
 
     Rng spawn_rng = Rng::stream(config.seed, 0x5A5A);
@@ -419,10 +421,13 @@ struct Simulation::Impl {
       if (d.took_off && !d.down && !d.model.airborne()) {
         d.down = true;
         d.end_s = now_s();
+      } else if (d.down && d.model.airborne()) {
+        d.down = false;  // took off again (a service run): its flight goes on
+        d.down_reported = false;
       }
     }
     // Over when every drone is down and has said so in a state (subscribers see it landed).
-    bool all_down = true;
+    bool all_down = config.end_when_all_down;
     for (const auto& dp : drones) all_down = all_down && dp->down && dp->down_reported;
     if (all_down || tick_count >= max_ticks) finished = true;
     return !finished;
@@ -482,7 +487,7 @@ struct Simulation::Impl {
         d.model.phase() != DronePhase::kLanding && d.model.phase() != DronePhase::kFalling) {
       if (d.model.battery_v() < config.drone.low_voltage_v) {
         d.landing_reason = LandingReason::kBatteryLow;
-      } else if (cmd.source_id == 0) {
+      } else if (cmd.source_id == idl::command_source::kGround) {
         d.landing_reason = LandingReason::kGroundCommand;
       } else if (config.flight_time_s > 0.0 && d.first_setpoint_s >= 0.0 &&
                  now - d.first_setpoint_s >= config.flight_time_s - 0.5) {

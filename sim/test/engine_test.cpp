@@ -410,6 +410,41 @@ TEST(Engine, WatchdogOnTheGroundIsALandingNotAFall) {
   EXPECT_EQ(s.landing_reason, LandingReason::kLandCommand);
 }
 
+TEST(Engine, AServiceRunKeepsServingAfterEveryDroneLandedAndFliesTheSecondTakeOff) {
+  // Regression: `sim serve --realtime` ended once every drone had landed once, even if one took
+  // off again. A service run (end_when_all_down = false) goes on to max_time_s.
+  const World world = open_world({Spawn{{0.0, 0.0}, 0.0, 0}});
+  int takeoffs = 0;
+  bool flew_again = false;
+  ScriptedController controller([&](double t, const DroneUplink& up, auto* out) {
+    if (!up.state) return;
+    const FlightMode mode = up.state->flight_mode;
+    if (mode == FlightMode::kLanded && (takeoffs == 0 || (takeoffs == 1 && t > 6.0))) {
+      out->push_back(command(up.drone_id, CommandMode::kTakeOff));
+      ++takeoffs;
+    } else if (mode == FlightMode::kFlying || mode == FlightMode::kTakingOff) {
+      if (takeoffs == 2) flew_again = true;
+      if (t > 3.0 && takeoffs == 1) out->push_back(command(up.drone_id, CommandMode::kLand));
+    }
+  });
+  SimConfig config = quiet_config(12.0);
+  config.end_when_all_down = false;
+  Simulation sim(world, config, &controller);
+  sim.run();
+  EXPECT_EQ(takeoffs, 2);
+  EXPECT_TRUE(flew_again);
+  EXPECT_NEAR(sim.time_s(), 12.0, 0.01) << "a service ends at max_time_s, not at the landing";
+  EXPECT_TRUE(sim.summaries().front().airborne_at_end);
+
+  // The same script as a flight ends at the first landing.
+  takeoffs = 0;
+  flew_again = false;
+  Simulation flight(world, quiet_config(12.0), &controller);
+  flight.run();
+  EXPECT_EQ(takeoffs, 1);
+  EXPECT_LT(flight.time_s(), 6.0);
+}
+
 TEST(Engine, LandingReasonsAreNamed) {
   struct Case {
     std::uint16_t source_id;

@@ -71,7 +71,7 @@ void CrtpUdpController::exchange(std::uint64_t now_ns, std::span<const DroneUpli
         idl::Command c{};
         c.drone_id = up.drone_id;
         c.mode = idl::CommandMode::kTakeOff;
-        c.source_id = 2;
+        c.source_id = idl::command_source::kSimulator;
         c.stamp_ns = now_ns;
         c.z_m = options_.takeoff_height_m;
         commands->push_back(c);

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // A program run as a child process (`tofpilot demo`, the benches, the process tests): stdin
 // from /dev/null, output to files, signalled, waited for with a bound, and never left behind:
-// destroying one that still runs kills (SIGKILL) and reaps it.
+// destroying one that still runs kills (SIGKILL) and reaps it, and it gets SIGTERM when its
+// parent dies, however the parent ends (PR_SET_PDEATHSIG). Linux sends that signal when the
+// *thread* that started the child ends: start children from a thread that outlives them.
 #pragma once
 
 #include <chrono>
@@ -22,7 +24,8 @@ class ChildProcess {
  public:
   /// Starts `program args...` (a bare name is looked up on PATH).
   /// @throws tofpilot::Error when the process cannot be created.
-  /// A program that cannot be executed exits with 127 (126: an output file cannot be opened).
+  /// A program that cannot be executed exits with 127 (126: an output file cannot be opened;
+  /// 125: the parent was gone before the child could ask to die with it).
   ChildProcess(const std::filesystem::path& program, const std::vector<std::string>& args,
                const ChildOutput& output = {});
   /// This executable (argv[0] "tofpilot") with `args`, e.g. {"avoid", "--lockstep"}.

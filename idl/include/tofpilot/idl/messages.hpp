@@ -33,6 +33,13 @@ enum class CommandMode : std::uint8_t {
   kLand = 3,
   kEmergencyStop = 4
 };
+/// Command.source_id: who commands (docs/topics.md, command conventions).
+namespace command_source {
+inline constexpr std::uint16_t kGround = 0;     ///< the ground station
+inline constexpr std::uint16_t kAvoid = 1;      ///< the avoidance core (`tofpilot avoid`)
+inline constexpr std::uint16_t kSimulator = 2;  ///< the simulator taking off its own drones
+inline constexpr std::uint16_t kTool = 3;       ///< tools (`tofpilot topic pub`)
+}  // namespace command_source
 enum class DecisionBranch : std::uint8_t {
   kNoTarget = 0,
   kFear,

@@ -26,7 +26,11 @@ struct SimConfig {
   std::uint64_t seed = 7;
   double tick_hz = 300.0;        ///< physics and scheduling tick; sensor/state rates divide it
   double state_rate_hz = 100.0;  ///< DroneState publication
-  double max_time_s = 60.0;      ///< the run stops here even if drones still fly
+  double max_time_s = 60.0;      ///< the run stops here even if drones still fly (inf: never)
+  /// true: a flight, over once every drone has flown and is down again. false: a service
+  /// (`sim serve --realtime`, `--crtp-udp`): drones may take off again after landing, and the
+  /// run goes on to max_time_s or until its owner stops stepping it.
+  bool end_when_all_down = true;
   /// Flight timer the controller was given (0 = none): only to name the landing reason.
   double flight_time_s = 0.0;
   double track_rate_hz = 20.0;  ///< trajectory samples kept for plots and metrics
@@ -115,8 +119,8 @@ class Simulation {
   Simulation& operator=(const Simulation&) = delete;
 
   /// Advances one tick. Returns false once the run is over: every drone has flown and is down
-  /// again (landed or crashed), or max_time_s is reached (a drone that never takes off keeps
-  /// the run going until then).
+  /// again (landed or crashed; only with end_when_all_down), or max_time_s is reached (a drone
+  /// that never takes off keeps the run going until then).
   bool step();
   /// Steps to the end; `progress` is called once per simulated second with the time.
   void run(const std::function<void(double sim_time_s)>& progress = {});

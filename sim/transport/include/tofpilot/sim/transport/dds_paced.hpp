@@ -21,7 +21,7 @@
 
 namespace tofpilot::sim {
 
-inline constexpr std::uint16_t kSimulatorSource = 2;  ///< Command.source_id of the simulator
+inline constexpr std::uint16_t kSimulatorSource = idl::command_source::kSimulator;
 
 /// The simulator's own commands (source 2), for both DDS sides: the take-off of every drone the
 /// first time it is seen landed (as the paper's app does by itself), and the deadman's holds
