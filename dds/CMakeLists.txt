@@ -6,7 +6,7 @@
 add_library(tofpilot_dds_fastdds OBJECT src/fastdds_backend.cpp)
 target_include_directories(tofpilot_dds_fastdds PRIVATE include)
 target_link_libraries(tofpilot_dds_fastdds PRIVATE tofpilot::idl tofpilot::idl_fastdds)
-add_library(tofpilot_dds_cyclone OBJECT src/cyclone_backend.cpp)
+add_library(tofpilot_dds_cyclone OBJECT src/cyclone_backend.cpp src/loopback_bind.cpp)
 target_include_directories(tofpilot_dds_cyclone PRIVATE include)
 target_link_libraries(tofpilot_dds_cyclone PRIVATE tofpilot::idl tofpilot::idl_cyclone)
 foreach(t tofpilot_dds_fastdds tofpilot_dds_cyclone)

@@ -58,6 +58,16 @@ tofpilot_add_test(SCRIPT sim_serve_avoid_test.sh ARGS $<TARGET_FILE:tofpilot>
                   LABELS dds sim cli NETNS)
 # `tofpilot demo`: three processes to the end (= sim run) and Ctrl-C in the middle.
 tofpilot_add_test(SCRIPT demo_test.sh ARGS $<TARGET_FILE:tofpilot> LABELS sim dds NETNS)
+# Network safety: every participant kind, default scope, lists only loopback sockets (ss).
+foreach(vendor fastdds cyclone)
+  tofpilot_add_test(SCRIPT loopback_sockets_test.sh NAME tests_loopback_sockets_${vendor}
+                    ARGS $<TARGET_FILE:tofpilot> ${vendor}
+                         ${TOFPILOT_SHARED_DIR}/datasets/matrix_tof/Object/O4
+                    LABELS dds network NETNS)
+endforeach()
+# 40 participants on one host and domain (more than the old 32 loopback slots), both vendors.
+tofpilot_add_test(SCRIPT many_participants_test.sh ARGS $<TARGET_FILE:tofpilot>
+                  LABELS dds network NETNS TIMEOUT 200)
 # Faults with every participant a separate process, watched through a ground station.
 tofpilot_add_test(SRC fault_test.cpp LINKLIBS tofpilot::ground tofpilot::testing USES_CLI
                   ARGS --gtest_filter=-*Within100Ms LABELS dds faults NETNS)

@@ -14,6 +14,13 @@
 
 namespace tofpilot::dds::detail {
 
+/// Participants per domain that meet on one host in the localhost scope: the RTPS port scheme
+/// gives a domain 250 ports from 7400 + 250 * domain; after the 10 it reserves, two per
+/// participant make room for 120 participant ids, and every one of them is probed (Fast DDS's
+/// initial peers range, Cyclone's MaxAutoParticipantIndex). The 121st participant: Cyclone
+/// refuses to start it; Fast DDS... see docs/topics.md#network-scope.
+inline constexpr int kLoopbackParticipantSlots = 120;
+
 struct TopicSpec {
   std::string name;
   std::string type_name;

@@ -6,11 +6,13 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <optional>
 
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 
 #include "backend.hpp"
+#include "loopback_bind.hpp"
 
 #include "tofpilot/dds/raw_baseline.hpp"
 #include "tofpilot/idl/cdr.hpp"
@@ -27,15 +29,20 @@ namespace {
 // Loopback-only unicast discovery (dds.md §5.2); passed to dds_create_domain so that
 // CYCLONEDDS_URI in the environment cannot widen it. A 3 s participant lease (announced every
 // second): a participant that dies without saying goodbye (kill -9) is gone within 3 s.
-constexpr const char* kLoopbackConfig =
-    "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\">"
-    "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General>"
-    "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    "<MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>"
-    "<LeaseDuration>3 s</LeaseDuration><SPDPInterval>1 s</SPDPInterval>"
-    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
-    "</Domain></CycloneDDS>";
+const std::string& loopback_config() {
+  static const std::string config =
+      "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\">"
+      "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+      "<AllowMulticast>false</AllowMulticast></General>"
+      "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+      "<MaxAutoParticipantIndex>" +
+      std::to_string(kLoopbackParticipantSlots - 1) +
+      "</MaxAutoParticipantIndex>"
+      "<LeaseDuration>3 s</LeaseDuration><SPDPInterval>1 s</SPDPInterval>"
+      "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+      "</Domain></CycloneDDS>";
+  return config;
+}
 
 std::string error_text(dds_return_t rc) { return dds_strretcode(rc); }
 
@@ -289,7 +296,8 @@ class CycParticipant final : public ParticipantBackend {
       if (it == reg.domains.end()) {
         dds_entity_t domain = 0;
         if (config.scope == NetworkScope::kLocalhost) {
-          domain = dds_create_domain(domain_id_, kLoopbackConfig);
+          const LoopbackBindScope loopback;  // the domain's shared sockets are made here
+          domain = dds_create_domain(domain_id_, loopback_config().c_str());
           if (domain < 0) {
             throw DdsError("cyclone: cannot configure domain " + std::to_string(domain_id_) +
                            " for loopback: " + error_text(domain));
@@ -303,7 +311,12 @@ class CycParticipant final : public ParticipantBackend {
       }
       ++it->second.users;
     }
-    participant_ = dds_create_participant(domain_id_, nullptr, nullptr);
+    {
+      // ... and a participant's own ones (ManySocketsMode) here.
+      std::optional<LoopbackBindScope> loopback;
+      if (config.scope == NetworkScope::kLocalhost) loopback.emplace();
+      participant_ = dds_create_participant(domain_id_, nullptr, nullptr);
+    }
     if (participant_ < 0) {
       release_domain();
       throw DdsError("cyclone: cannot create a participant on domain " +
@@ -432,5 +445,5 @@ std::unique_ptr<ParticipantBackend> make_cyclone_backend(const ParticipantConfig
 }  // namespace tofpilot::dds::detail
 
 const char* tofpilot::dds::raw::cyclone_loopback_config() noexcept {
-  return tofpilot::dds::detail::kLoopbackConfig;
+  return tofpilot::dds::detail::loopback_config().c_str();
 }

@@ -141,12 +141,13 @@ class ParticipantIds {
 
 // Loopback only, whatever profile the environment loads: one UDPv4 transport bound to
 // 127.0.0.1, unicast discovery through 127.0.0.1, no built-in SHM / all-NIC transports, no
-// multicast locators. 32 probed participant ids so a whole stack on one host meets.
+// multicast locators. Every participant id of the domain probed (kLoopbackParticipantSlots), so
+// a whole stack on one host meets.
 void make_loopback_only(fdds::DomainParticipantQos* qos) {
   fdds::DomainParticipantQos& q = *qos;
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
-  udp->maxInitialPeersRange = 32;
+  udp->maxInitialPeersRange = kLoopbackParticipantSlots;
   q.transport().user_transports.clear();
   q.transport().user_transports.push_back(udp);
   q.transport().use_builtin_transports = false;
