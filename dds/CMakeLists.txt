@@ -13,7 +13,7 @@ foreach(t tofpilot_dds_fastdds tofpilot_dds_cyclone)
   tofpilot_warnings(${t})
 endforeach()
 
-add_library(tofpilot_dds STATIC src/participant.cpp
+add_library(tofpilot_dds STATIC src/participant.cpp src/estop_inbox.cpp
             $<TARGET_OBJECTS:tofpilot_dds_fastdds> $<TARGET_OBJECTS:tofpilot_dds_cyclone>)
 add_library(tofpilot::dds ALIAS tofpilot_dds)
 target_include_directories(tofpilot_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -70,12 +70,12 @@ tofpilot_add_test(SCRIPT many_participants_test.sh ARGS $<TARGET_FILE:tofpilot>
                   LABELS dds network NETNS TIMEOUT 200)
 # Faults with every participant a separate process, watched through a ground station.
 tofpilot_add_test(SRC fault_test.cpp LINKLIBS tofpilot::ground tofpilot::testing USES_CLI
-                  ARGS --gtest_filter=-*Within100Ms LABELS dds faults NETNS)
+                  ARGS --gtest_filter=-*Within100Ms* LABELS dds faults NETNS)
 # The emergency stop's 100 ms is a timing bound: alone on the machine, and not under the
 # sanitizers (whose slowdown is not the system's; the stop itself is covered there by
 # ground_station_test).
 tofpilot_add_test(SRC fault_test.cpp NAME tests_estop_latency_test USES_CLI
-                  ARGS --gtest_filter=*Within100Ms LABELS dds faults timing NETNS SERIAL)
+                  ARGS --gtest_filter=*Within100Ms* LABELS dds faults timing NETNS SERIAL)
 # Swarms over DDS (10 drones in the maze, 50 in the hall): no drone-drone collision.
 tofpilot_add_test(SRC swarm_test.cpp LINKLIBS tofpilot::testing nlohmann_json::nlohmann_json USES_CLI
                   LABELS dds sim swarm NETNS)

@@ -6,9 +6,12 @@
 // runs paced (`sim serve --rate`); runs inside tools/netns-run (loopback only).
 #include <signal.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -98,6 +101,7 @@ class FaultTest : public ::testing::Test {
     }
     return ok == n;
   }
+  void stop_under_flood(const std::string& vendor);
   std::string logs() {
     std::string s;
     for (auto* p : {&sim_, &avoid_, &avoid2_}) {
@@ -228,6 +232,64 @@ TEST_F(FaultTest, EmergencyStopReachesEveryDroneWithin100Ms) {
   RecordProperty("estop_worst_ms", std::to_string(worst_ms));
   std::printf("emergency stop: %d drones confirmed, slowest %.1f ms (command -> sim -> state)\n",
               kDrones, worst_ms);
+}
+
+// Regression (issue 14): four `topic pub -r 100000` flooding one drone's commands delayed its
+// stop to 511 ms (1.1 s here) and caused deadman holds on the others. The stop must get through
+// the flood within the same 100 ms, to every drone, and hold (latched) while the flood goes on.
+// Everything (simulator, avoid, station, flooders) on `vendor`.
+void FaultTest::stop_under_flood(const std::string& vendor) {
+  constexpr int kDrones = 10;
+  constexpr std::uint16_t kFlooded = 3;
+  ground::StationConfig c;
+  c.dds.name = "fault test ground";
+  c.dds.vendor = dds::parse_vendor(vendor).value();
+  station_ = std::make_unique<ground::GroundStation>(c);
+  avoid_ = std::make_unique<ChildProcess>(
+      kTofpilot, std::vector<std::string>{"avoid", "--dds", vendor}, scratch_.path() / "avoid.log");
+  sim_ = start_sim(kDrones, 1.0, {"--dds", vendor});
+  ASSERT_TRUE(eventually([&] { return all_flying(kDrones); }, 30s)) << logs();
+  // Bounded: 4 x 400,000 commands stop by themselves (or at the end of the test).
+  std::vector<std::unique_ptr<ChildProcess>> flood;
+  for (int i = 0; i < 4; ++i) {
+    flood.push_back(std::make_unique<ChildProcess>(
+        kTofpilot,
+        std::vector<std::string>{"topic", "pub", "tofpilot/command",
+                                 "{mode: velocity, vx_mps: 1.0, z_m: 0.6}", "--drone",
+                                 std::to_string(kFlooded), "-r", "100000", "-t", "400000",
+                                 "--wait-matching", "5", "--dds", vendor},
+        scratch_.path() / ("flood" + std::to_string(i) + ".log"), "/dev/null"));
+  }
+  std::this_thread::sleep_for(2s);  // the flood at full rate (a load, not a wait for an event)
+  for (const auto& f : flood) ASSERT_TRUE(f->running()) << "a flooder ended before the stop";
+  std::vector<std::uint16_t> all;
+  for (const DroneView& d : station_->view().drones) all.push_back(d.drone_id);
+  ASSERT_EQ(all.size(), static_cast<std::size_t>(kDrones));
+  const auto outcomes = station_->command(all, idl::CommandMode::kEmergencyStop, 0.0f, 2s);
+  double worst_ms = 0.0;
+  for (const auto& o : outcomes) {
+    EXPECT_EQ(o.result, ground::CommandResult::kConfirmed)
+        << "drone " << o.drone_id << ": " << o.detail;
+    EXPECT_EQ(o.flight_mode, FlightMode::kStopped) << "drone " << o.drone_id;
+    EXPECT_LT(o.latency_ms, 100.0) << "drone " << o.drone_id;
+    worst_ms = std::max(worst_ms, o.latency_ms);
+  }
+  // Latched: a second later, with the flood still on, no drone is up again.
+  std::this_thread::sleep_for(1s);
+  for (const DroneView& d : station_->view().drones) {
+    ASSERT_TRUE(d.state && d.truth);
+    EXPECT_EQ(d.state->flight_mode, FlightMode::kStopped) << "drone " << d.drone_id;
+    EXPECT_LT(d.truth->position_m[2], 0.05f) << "drone " << d.drone_id << " is not on the floor";
+  }
+  RecordProperty("estop_flood_worst_ms_" + vendor, std::to_string(worst_ms));
+  std::printf("emergency stop under a 4 x 100 kHz command flood (%s): %d drones, slowest %.1f ms\n",
+              vendor.c_str(), kDrones, worst_ms);
+  for (auto& f : flood) f->signal(SIGINT);
+}
+
+TEST_F(FaultTest, EmergencyStopGetsThroughACommandFloodWithin100Ms) { stop_under_flood("fastdds"); }
+TEST_F(FaultTest, EmergencyStopGetsThroughACycloneCommandFloodWithin100Ms) {
+  stop_under_flood("cyclone");
 }
 
 }  // namespace

@@ -332,6 +332,7 @@ void AvoidService::on_command(const idl::Command& command, AvoidOutput* out) {
       break;
     case idl::CommandMode::kLand:
     case idl::CommandMode::kEmergencyStop: d.silenced = true; break;
+    case idl::CommandMode::kResetEmergencyStop:  // silent still: the next flight is a take-off
     case idl::CommandMode::kIdle:
     case idl::CommandMode::kVelocity:
       break;  // someone else flying it: reported by the participant, not obeyed here

@@ -16,6 +16,7 @@
 #include "tofpilot/bridge/crazyradio.hpp"
 #include "tofpilot/bridge/drone_bridge.hpp"
 #include "tofpilot/dds/cli_options.hpp"
+#include "tofpilot/dds/estop_inbox.hpp"
 #include "tofpilot/dds/participant.hpp"
 #include "tofpilot/host/error.hpp"
 #include "tofpilot/host/exit_codes.hpp"
@@ -164,10 +165,24 @@ int run_bridge(const BridgeArgs& a) {
   }
   std::cerr << "tofpilot bridge: " << bridges.size() << " drone(s) from " << a.config << ", "
             << a.dds.describe() << "; Ctrl-C lands what it flies and stops\n";
+  // The emergency stop's own path: straight to the drone's bridge from the middleware thread,
+  // never queued behind the command topic.
+  std::unique_ptr<dds::EstopInbox> estop;
+  try {
+    estop = std::make_unique<dds::EstopInbox>(a.dds.participant_config("tofpilot bridge"));
+  } catch (const dds::DdsError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+  estop->on_command([&bridges](const idl::Command& c) {
+    const auto it = bridges.find(c.drone_id);
+    if (it != bridges.end()) it->second->on_command(c);
+  });
   std::vector<std::thread> threads;
   for (auto& [id, b] : bridges) threads.emplace_back([&b = b] { b->run(g_stop); });
   const std::uint64_t for_others = route_commands(a, *topics->commands, bridges, start);
   g_stop = true;
+  estop.reset();  // no more stops forwarded to bridges about to go
   for (std::thread& t : threads) t.join();
   topics->link_status->wait_for_acknowledgments(std::chrono::milliseconds(500));
   topics->states->wait_for_acknowledgments(std::chrono::milliseconds(500));

@@ -48,6 +48,14 @@ DroneBridge::DroneBridge(DroneEntry entry, std::unique_ptr<Link> link, TocCache*
       out_(std::move(outputs)) {}
 
 void DroneBridge::on_command(const idl::Command& command) {
+  if (command.mode == idl::CommandMode::kEmergencyStop) {
+    estop_requested_ = true;
+    return;
+  }
+  if (command.mode == idl::CommandMode::kResetEmergencyStop) {
+    if (command.source_id == idl::command_source::kGround) reset_requested_ = true;
+    return;
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   if (inbox_.size() >= 64) inbox_.pop_front();  // a stuck drone thread must not grow this
   inbox_.push_back(command);
@@ -86,7 +94,45 @@ void DroneBridge::try_connect(Clock::time_point now) {
   }
 }
 
+namespace {
+
+bool is_up(idl::FlightMode m) {
+  return m == idl::FlightMode::kFlying || m == idl::FlightMode::kTakingOff ||
+         m == idl::FlightMode::kLanding;
+}
+
+}  // namespace
+
+void DroneBridge::apply_estop(Clock::time_point now) {
+  const bool up = state_ == idl::LinkState::kConnected;
+  if (estop_requested_.exchange(false)) {
+    if (!estop_latched_) event("emergency stop: latched until the ground resets it");
+    estop_latched_ = true;
+    refusal_reported_ = false;
+    grounded_ = true;
+    streaming_ = false;
+    holding_ = false;
+    next_estop_ = now;  // send now
+  }
+  if (estop_latched_ && up && now >= next_estop_ && (is_up(last_mode_) || next_estop_ == now)) {
+    // Three times: on UDP nothing repeats a lost packet for us; again every 100 ms for as
+    // long as the drone's own telemetry says it is still up.
+    for (int i = 0; i < 3; ++i) client_.emergency_stop();
+    next_estop_ = now + std::chrono::milliseconds(100);
+  }
+  if (reset_requested_.exchange(false) && estop_latched_) {
+    if (is_up(last_mode_)) {
+      event("emergency stop reset refused: the drone still reports " +
+            std::string(idl::to_string(last_mode_)));
+    } else {
+      estop_latched_ = false;
+      event("emergency stop reset by the ground (a Crazyflie stays locked until rebooted)");
+    }
+  }
+}
+
 void DroneBridge::apply_commands(Clock::time_point now) {
+  apply_estop(now);
   std::deque<idl::Command> in;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -94,6 +140,14 @@ void DroneBridge::apply_commands(Clock::time_point now) {
   }
   const bool up = state_ == idl::LinkState::kConnected;
   for (const idl::Command& c : in) {
+    if (estop_latched_ && c.mode != idl::CommandMode::kIdle) {
+      if (!refusal_reported_) {
+        event(std::string(idl::to_string(c.mode)) +
+              " refused: the emergency stop is latched (tofpilot ground reset)");
+        refusal_reported_ = true;
+      }
+      continue;
+    }
     switch (c.mode) {
       case idl::CommandMode::kIdle: break;
       case idl::CommandMode::kVelocity:
@@ -129,13 +183,7 @@ void DroneBridge::apply_commands(Clock::time_point now) {
         event(std::string(up ? "" : "(unreachable) ") + "land");
         break;
       case idl::CommandMode::kEmergencyStop:
-        grounded_ = true;
-        streaming_ = false;
-        holding_ = false;
-        // Sent three times: on UDP nothing repeats a lost packet for us.
-        for (int i = 0; i < 3; ++i) client_.emergency_stop();
-        event("emergency stop");
-        break;
+      case idl::CommandMode::kResetEmergencyStop: break;  // never queued (on_command)
     }
   }
 }
@@ -200,15 +248,18 @@ void DroneBridge::publish_telemetry(const CrazyflieTelemetry& t) {
                          t.velocity_mps[2]};
   s.battery_v = t.battery_v;
   s.battery_state = static_cast<idl::BatteryState>(std::clamp<int>(t.pm_state, 0, 4));
-  if (t.flight_mode && *t.flight_mode <= 4) {
+  if (t.flight_mode && *t.flight_mode < idl::enum_count<idl::FlightMode>()) {
     s.flight_mode = static_cast<idl::FlightMode>(*t.flight_mode);
   } else if ((t.supervisor_info & (1u << 7)) != 0) {
     s.flight_mode = idl::FlightMode::kCrashed;
+  } else if ((t.supervisor_info & (1u << 6)) != 0) {
+    s.flight_mode = idl::FlightMode::kStopped;  // locked: an emergency stop, until a reboot
   } else if ((t.supervisor_info & (1u << 4)) != 0) {
     s.flight_mode = idl::FlightMode::kFlying;
   } else {
     s.flight_mode = idl::FlightMode::kLanded;
   }
+  last_mode_ = s.flight_mode;
   out_.state(s);
 }
 

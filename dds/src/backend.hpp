@@ -71,8 +71,8 @@ template <typename Msg>
 class ReaderBackend {
  public:
   virtual ~ReaderBackend() = default;
-  /// Takes one sample with valid data; false when none is left.
-  virtual bool take_one(Msg* out) = 0;
+  /// Takes one sample with valid data and its writer; false when none is left.
+  virtual bool take_one(Msg* out, WriterId* writer) = 0;
   /// Called (on a middleware thread) whenever data may have arrived.
   virtual void set_data_callback(std::function<void()> callback) = 0;
   [[nodiscard]] virtual EndpointStatus status() const = 0;
@@ -94,6 +94,13 @@ class RawReaderBackend {
   virtual void set_data_callback(std::function<void()> callback) = 0;
   [[nodiscard]] virtual EndpointStatus status() const = 0;
 };
+
+/// A WriterId from a writer's 16-byte GUID (FNV-1a; never 0).
+inline WriterId writer_id_of(const std::uint8_t* guid16) noexcept {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (int i = 0; i < 16; ++i) h = (h ^ guid16[i]) * 1099511628211ULL;
+  return h == 0 ? 1 : h;
+}
 
 /// RTPS vendor ids (the first two bytes of a GUID prefix by convention, and PID_VENDORID).
 std::string vendor_name(std::uint8_t hi, std::uint8_t lo);

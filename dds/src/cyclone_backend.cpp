@@ -197,7 +197,7 @@ template <typename Neutral>
 class CycReader final : public ReaderBackend<Neutral>, public CycReaderEndpoint {
  public:
   using CycReaderEndpoint::CycReaderEndpoint;
-  bool take_one(Neutral* out) override {
+  bool take_one(Neutral* out, WriterId* writer) override {
     typename CycTypes<Neutral>::Data data{};
     void* buffer = &data;
     dds_sample_info_t info;
@@ -206,6 +206,10 @@ class CycReader final : public ReaderBackend<Neutral>, public CycReaderEndpoint 
       if (n <= 0) return false;
       if (info.valid_data) {
         from_vendor(data, out);
+        // The instance handle of the writer, unique in this process; mixed like a GUID.
+        std::uint8_t bytes[16] = {};
+        std::memcpy(bytes, &info.publication_handle, sizeof info.publication_handle);
+        *writer = writer_id_of(bytes);
         return true;
       }
     }

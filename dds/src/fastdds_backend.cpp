@@ -294,12 +294,13 @@ template <typename Neutral>
 class FastReader final : public ReaderBackend<Neutral>, public FastReaderEndpoint {
  public:
   using FastReaderEndpoint::FastReaderEndpoint;
-  bool take_one(Neutral* out) override {
+  bool take_one(Neutral* out, WriterId* writer) override {
     typename FastTypes<Neutral>::Data data;
     fdds::SampleInfo info;
     while (reader_->take_next_sample(&data, &info) == ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) {
         from_vendor(data, out);
+        *writer = writer_id_of(info.publication_handle.value);  // the writer's GUID
         return true;
       }
     }

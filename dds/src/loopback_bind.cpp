@@ -4,13 +4,14 @@
 // references it). Everything else goes straight to the system call, as glibc's bind does.
 #include "loopback_bind.hpp"
 
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cstring>
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/syscall.h>
 
 namespace tofpilot::dds::detail {
 namespace {

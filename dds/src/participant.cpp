@@ -60,6 +60,7 @@ QosSpec qos_spec(idl::QosProfile profile) noexcept {
     case idl::QosProfile::kCommand: return {true, false, 8, milliseconds(500), milliseconds(1000)};
     case idl::QosProfile::kState: return {true, true, 1, std::nullopt, std::nullopt};
     case idl::QosProfile::kDecision: return {false, false, 4, std::nullopt, std::nullopt};
+    case idl::QosProfile::kEstop: return {true, false, 8, std::nullopt, std::nullopt};
   }
   return {};
 }
@@ -257,6 +258,8 @@ struct Reader<Msg>::State : detail::DeliveryState<const Msg&> {
   std::unique_ptr<detail::ReaderBackend<Msg>> backend;
   std::optional<std::uint16_t> drone;
   SampleCounters counters;  // guarded by take_mutex
+  WriterId writer = 0;      // of the sample being handed out; guarded by take_mutex
+  std::function<void(const Msg&, WriterId)> on_sample_from;
 
   // Moves valid samples of the selected drone to `sink`; take_mutex held.
   template <typename Sink>
@@ -264,7 +267,7 @@ struct Reader<Msg>::State : detail::DeliveryState<const Msg&> {
     this->clear_pending();
     std::size_t n = 0;
     Msg m{};
-    while (n < max && backend->take_one(&m)) {
+    while (n < max && backend->take_one(&m, &writer)) {
       if (const auto v = validate(m); !v.ok()) {
         ++counters.invalid[static_cast<std::size_t>(v.error())];
         continue;
@@ -315,6 +318,20 @@ template <typename Msg>
 void Reader<Msg>::on_sample(std::function<void(const Msg&)> on_sample) {
   State* s = state_.get();
   s->set_listener(std::move(on_sample), [s] { s->drain_to_listener(); });
+}
+
+template <typename Msg>
+void Reader<Msg>::on_sample_from(std::function<void(const Msg&, WriterId)> on_sample) {
+  State* s = state_.get();
+  std::function<void(const Msg&)> adapter;
+  if (on_sample) {
+    {
+      std::lock_guard<std::mutex> lock(s->take_mutex);
+      s->on_sample_from = std::move(on_sample);
+    }
+    adapter = [s](const Msg& m) { s->on_sample_from(m, s->writer); };  // take_mutex held
+  }
+  s->set_listener(std::move(adapter), [s] { s->drain_to_listener(); });
 }
 
 template <typename Msg>

@@ -30,7 +30,9 @@ TEST(ValidationTest, DepthFrameResolutionAndUnusedZones) {
 TEST(ValidationTest, DroneStateEnumsAndFloats) {
   idl::DroneState s{};
   EXPECT_TRUE(validate(s).ok());
-  s.flight_mode = static_cast<idl::FlightMode>(5);
+  s.flight_mode = idl::FlightMode::kStopped;  // the last named value
+  EXPECT_TRUE(validate(s).ok());
+  s.flight_mode = static_cast<idl::FlightMode>(6);
   EXPECT_EQ(validate(s), InvalidReason::kBadEnum);
   s.flight_mode = idl::FlightMode::kCrashed;
   s.battery_state = static_cast<idl::BatteryState>(200);
@@ -47,7 +49,9 @@ TEST(ValidationTest, CommandModeAndSetpoint) {
   idl::Command c{};
   c.mode = idl::CommandMode::kEmergencyStop;
   EXPECT_TRUE(validate(c).ok());
-  c.mode = static_cast<idl::CommandMode>(5);
+  c.mode = idl::CommandMode::kResetEmergencyStop;  // the last named value
+  EXPECT_TRUE(validate(c).ok());
+  c.mode = static_cast<idl::CommandMode>(6);
   EXPECT_EQ(validate(c), InvalidReason::kBadEnum);
   c.mode = idl::CommandMode::kVelocity;
   c.z_m = -kInf;

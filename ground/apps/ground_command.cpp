@@ -205,10 +205,23 @@ struct CommandArgs {
   bool json = false;
 };
 
+std::string verb_of(idl::CommandMode mode) {
+  switch (mode) {
+    case idl::CommandMode::kTakeOff: return "takeoff";
+    case idl::CommandMode::kLand: return "land";
+    case idl::CommandMode::kEmergencyStop: return "estop";
+    case idl::CommandMode::kResetEmergencyStop: return "reset";
+    case idl::CommandMode::kIdle:
+    case idl::CommandMode::kVelocity: break;
+  }
+  return std::string(idl::to_string(mode));
+}
+
 int run_command(const CommandArgs& a, idl::CommandMode mode) {
-  const std::string verb(mode == idl::CommandMode::kTakeOff ? "takeoff"
-                         : mode == idl::CommandMode::kLand  ? "land"
-                                                            : "estop");
+  const std::string verb = verb_of(mode);
+  // The stop is sent whatever the ground can see: to a drone not heard, with no reader matched
+  // yet (and then reported unconfirmed).
+  const bool always = mode == idl::CommandMode::kEmergencyStop;
   if (a.drone < 0 && !a.all) {
     std::cerr << "error: ground " << verb << ": say which drones: --drone N or --all\n";
     return kExitUsage;
@@ -219,7 +232,7 @@ int run_command(const CommandArgs& a, idl::CommandMode mode) {
     std::set<std::uint16_t> wanted;
     if (!a.all) wanted.insert(static_cast<std::uint16_t>(a.drone));
     // States are transient-local: every live drone's latest state arrives right after discovery.
-    if (!station.wait_for_drones(wanted, wait)) {
+    if (!station.wait_for_drones(wanted, wait) && !(always && !a.all)) {
       std::cerr << "error: ground " << verb << ": "
                 << (a.all ? std::string("no drone heard")
                           : "drone " + std::to_string(a.drone) + " not heard")
@@ -230,7 +243,7 @@ int run_command(const CommandArgs& a, idl::CommandMode mode) {
       // Others may still be arriving: give discovery a moment more for the rest.
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
-    if (!station.wait_for_command_reader(wait)) {
+    if (!station.wait_for_command_reader(wait) && !always) {
       std::cerr << "error: ground " << verb << ": nobody reads tofpilot/command (no simulator "
                 << "or bridge)\n";
       return kExitRuntime;
@@ -326,13 +339,20 @@ void add_ground_command(CLI::App& app, int* exit_code) {
   };
   add_verb("takeoff", idl::CommandMode::kTakeOff,
            "Take off (source 0, the ground); confirmed when the drone's state says taking off "
-           "or flying. The avoidance participant starts a fresh flight for it.");
+           "or flying; refused (exit 1) while its emergency stop is latched. The avoidance "
+           "participant starts a fresh flight for it.");
   add_verb("land", idl::CommandMode::kLand,
            "Land; confirmed when the state says landing. The avoidance participant stops "
            "commanding that drone until the next take-off.");
   add_verb("estop", idl::CommandMode::kEmergencyStop,
-           "Emergency stop: motors off at once, the drone falls. Sent to every target at the "
-           "same time; confirmed per drone with the time its state took to show it.");
+           "Emergency stop: motors off at once, the drone falls, and it stays stopped (latched) "
+           "until `tofpilot ground reset`. Always sent, to every target at the same time (also "
+           "to one whose state says it is down), on tofpilot/estop, a path of its own that a "
+           "command flood cannot delay; confirmed per drone when its state says stopped, "
+           "from every publisher of that state, with the time it took.");
+  add_verb("reset", idl::CommandMode::kResetEmergencyStop,
+           "Clear a latched emergency stop, on purpose: only for a drone on the floor; "
+           "confirmed when its state says landed again. It then needs a take-off to fly.");
 }
 
 }  // namespace tofpilot::ground::cli

@@ -333,6 +333,7 @@ void add_command(const idl::Command& c, Drones* drones) {
     case idl::CommandMode::kTakeOff: d.events.emplace_back(t, "take-off"); break;
     case idl::CommandMode::kLand: d.events.emplace_back(t, "land"); break;
     case idl::CommandMode::kEmergencyStop: d.events.emplace_back(t, "emergency stop"); break;
+    case idl::CommandMode::kResetEmergencyStop: d.events.emplace_back(t, "e-stop reset"); break;
     case idl::CommandMode::kIdle: break;
   }
 }

@@ -75,8 +75,14 @@ struct GroundStation::Impl {
   Clock::time_point start = Clock::now();
   // What the listeners update, declared before the endpoints so that it outlives them
   // (members are destroyed in reverse order, also when the constructor throws).
+  /// One publisher of a drone's state (normally exactly one: the simulator or the bridge).
+  struct StateWriter {
+    idl::DroneState last{};
+    Clock::time_point heard{};
+  };
   struct Record {
     std::optional<idl::DroneState> state, truth;
+    std::map<dds::WriterId, StateWriter> state_writers;
     std::optional<idl::AvoidanceDecision> decision;
     std::optional<idl::Command> command;
     std::optional<idl::LinkStatus> link;
@@ -90,7 +96,12 @@ struct GroundStation::Impl {
   std::optional<idl::SimClock> clock;
   Clock::time_point clock_time{};
   std::uint32_t seq = 0;
-  std::unique_ptr<dds::Participant> participant;
+  // Two participants, so that each has its own sockets and receive threads: `participant` for
+  // what confirms commands and judges links (state, truth, link, clock) and writes commands;
+  // `traffic` for the busy and untrusted topics that are only counted (depth, decision, and
+  // the command topic anyone may flood). A command flood then cannot delay the states that
+  // confirm an emergency stop.
+  std::unique_ptr<dds::Participant> participant, traffic;
   std::unique_ptr<dds::Reader<idl::DroneState>> state_reader, truth_reader;
   std::unique_ptr<dds::Reader<idl::DepthFrame>> depth_reader;
   std::unique_ptr<dds::Reader<idl::AvoidanceDecision>> decision_reader;
@@ -98,6 +109,7 @@ struct GroundStation::Impl {
   std::unique_ptr<dds::Reader<idl::LinkStatus>> link_reader;
   std::unique_ptr<dds::Reader<idl::SimClock>> clock_reader;
   std::unique_ptr<dds::Writer<idl::Command>> command_writer;
+  std::unique_ptr<dds::Writer<idl::Command>> estop_writer;  ///< tofpilot/estop
 
   bool wanted(std::uint16_t id) const {
     return config.drones.empty() || config.drones.count(id) != 0;
@@ -110,9 +122,12 @@ GroundStation::GroundStation(const StationConfig& config) : impl_(std::make_uniq
   std::random_device entropy;
   while (sender_ == 0) sender_ = entropy();
   m.participant = dds::Participant::create(config.dds);
+  dds::ParticipantConfig traffic_config = config.dds;
+  traffic_config.name += " (traffic)";
+  m.traffic = dds::Participant::create(traffic_config);
   const double window = config.rate_window_s;
   m.state_reader = m.participant->create_reader<idl::DroneState>();
-  m.state_reader->on_sample([&m, window](const idl::DroneState& s) {
+  m.state_reader->on_sample_from([&m, window](const idl::DroneState& s, dds::WriterId writer) {
     if (!m.wanted(s.drone_id)) return;
     {
       const std::lock_guard<std::mutex> lock(m.mutex);
@@ -121,6 +136,10 @@ GroundStation::GroundStation(const StationConfig& config) : impl_(std::make_uniq
       r.state = s;
       r.states.add(now, window);
       r.last_heard = now;
+      r.state_writers[writer] = {s, now};
+      // Forget publishers silent for a minute (a restarted simulator has a new writer).
+      std::erase_if(r.state_writers,
+                    [&](const auto& kv) { return since(kv.second.heard, now) > 60.0; });
     }
     m.state_changed.notify_all();
   });
@@ -132,13 +151,13 @@ GroundStation::GroundStation(const StationConfig& config) : impl_(std::make_uniq
     const std::lock_guard<std::mutex> lock(m.mutex);
     m.drones[s.drone_id].truth = s;
   });
-  m.depth_reader = m.participant->create_reader<idl::DepthFrame>();
+  m.depth_reader = m.traffic->create_reader<idl::DepthFrame>();
   m.depth_reader->on_sample([&m, window](const idl::DepthFrame& f) {
     if (!m.wanted(f.drone_id)) return;
     const std::lock_guard<std::mutex> lock(m.mutex);
     m.drones[f.drone_id].depth.add(Clock::now(), window);
   });
-  m.decision_reader = m.participant->create_reader<idl::AvoidanceDecision>();
+  m.decision_reader = m.traffic->create_reader<idl::AvoidanceDecision>();
   m.decision_reader->on_sample([&m, window](const idl::AvoidanceDecision& d) {
     if (!m.wanted(d.drone_id)) return;
     const std::lock_guard<std::mutex> lock(m.mutex);
@@ -146,7 +165,7 @@ GroundStation::GroundStation(const StationConfig& config) : impl_(std::make_uniq
     r.decision = d;
     r.decisions.add(Clock::now(), window);
   });
-  m.command_reader = m.participant->create_reader<idl::Command>();
+  m.command_reader = m.traffic->create_reader<idl::Command>();
   m.command_reader->on_sample([&m, window](const idl::Command& c) {
     if (!m.wanted(c.drone_id)) return;
     const std::lock_guard<std::mutex> lock(m.mutex);
@@ -169,6 +188,9 @@ GroundStation::GroundStation(const StationConfig& config) : impl_(std::make_uniq
     m.clock_time = Clock::now();
   });
   m.command_writer = m.participant->create_writer<idl::Command>();
+  dds::WriterOptions estop_options;
+  estop_options.topic = "tofpilot/estop";
+  m.estop_writer = m.participant->create_writer<idl::Command>(estop_options);
 }
 
 GroundStation::~GroundStation() {
@@ -182,6 +204,8 @@ GroundStation::~GroundStation() {
   m.link_reader.reset();
   m.clock_reader.reset();
   m.command_writer.reset();
+  m.estop_writer.reset();
+  m.traffic.reset();
   m.participant.reset();
 }
 
@@ -229,12 +253,23 @@ StationView GroundStation::view() const {
     } else if (d.health == LinkHealth::kStale) {
       d.alerts.push_back("no state for " + seconds_text(state_age));
     }
+    for (const auto& [writer, w] : r.state_writers) {
+      d.state_publishers += since(w.heard, now) <= m.config.stale_after_s ? 1 : 0;
+    }
+    if (d.state_publishers > 1) {
+      d.alerts.push_back(std::to_string(d.state_publishers) +
+                         " publishers of its state (a spoofer, or a second simulator or bridge): "
+                         "commands are confirmed only when all of them agree");
+    }
     if (d.avoid_senders > 1) {
       d.alerts.push_back(std::to_string(d.avoid_senders) +
                          " avoidance participants command it (one should stand by)");
     }
     if (r.state) {
       if (r.state->flight_mode == idl::FlightMode::kCrashed) d.alerts.push_back("crashed");
+      if (r.state->flight_mode == idl::FlightMode::kStopped) {
+        d.alerts.push_back("emergency stop latched (tofpilot ground reset to clear it)");
+      }
       if (r.state->battery_state == idl::BatteryState::kLowPower) {
         char volts[32];
         std::snprintf(volts, sizeof volts, "battery low (%.2f V)",
@@ -282,15 +317,17 @@ bool GroundStation::wait_for_drones(const std::set<std::uint16_t>& wanted,
 }
 
 bool GroundStation::wait_for_command_reader(std::chrono::milliseconds timeout) {
-  // Another participant's reader: the station's own command reader matches its writer too.
-  const auto remote_reader = [&] {
+  // Another participant's reader: the station's own command reader (on its traffic
+  // participant) is discovered and matched too, so one more than that.
+  const auto remote_readers = [&] {
+    int n = 0;
     for (const auto& e : impl_->participant->discovered_endpoints()) {
-      if (!e.is_writer && e.topic == idl::topic_of(idl::MessageKind::kCommand).name) return true;
+      if (!e.is_writer && e.topic == idl::topic_of(idl::MessageKind::kCommand).name) ++n;
     }
-    return false;
+    return n;
   };
   const auto end = Clock::now() + timeout;
-  while (!remote_reader() || impl_->command_writer->status().matched == 0) {
+  while (remote_readers() < 2 || impl_->command_writer->status().matched < 2) {
     if (Clock::now() > end) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -305,12 +342,25 @@ bool shows_effect(idl::CommandMode mode, idl::FlightMode now) {
     case idl::CommandMode::kTakeOff: return is_up(now);
     case idl::CommandMode::kLand:
       return now == idl::FlightMode::kLanding || now == idl::FlightMode::kLanded ||
-             now == idl::FlightMode::kCrashed;
-    case idl::CommandMode::kEmergencyStop: return !is_up(now);
+             now == idl::FlightMode::kCrashed || now == idl::FlightMode::kStopped;
+    // Only the drone's own latch says it: "landed" is not stopped (it may take off again).
+    case idl::CommandMode::kEmergencyStop:
+      return now == idl::FlightMode::kStopped || now == idl::FlightMode::kCrashed;
+    case idl::CommandMode::kResetEmergencyStop: return now == idl::FlightMode::kLanded;
     case idl::CommandMode::kIdle:
     case idl::CommandMode::kVelocity: return true;
   }
   return false;
+}
+
+/// A command the drone's state shows it will not carry out: take-off while stopped.
+bool refuses(idl::CommandMode mode, idl::FlightMode now) {
+  return mode == idl::CommandMode::kTakeOff && now == idl::FlightMode::kStopped;
+}
+
+/// The emergency stop and its reset are sent whatever the state says (a state can lie).
+bool always_sent(idl::CommandMode mode) {
+  return mode == idl::CommandMode::kEmergencyStop || mode == idl::CommandMode::kResetEmergencyStop;
 }
 
 }  // namespace
@@ -319,9 +369,54 @@ std::string_view to_string(CommandResult r) noexcept {
   switch (r) {
     case CommandResult::kConfirmed: return "confirmed";
     case CommandResult::kAlready: return "already";
+    case CommandResult::kRefused: return "refused";
     case CommandResult::kTimedOut: return "timed_out";
   }
   return "?";
+}
+
+/// What every publisher of one drone's state says, judged for one command.
+struct GroundStation::Verdict {
+  bool all_show = false;                            ///< every active publisher shows the effect
+  bool all_refuse = false;                          ///< every active publisher says it will not
+  bool all_newer = false;                           ///< every active publisher spoke after `since`
+  idl::FlightMode mode = idl::FlightMode::kLanded;  ///< the latest publisher's
+  Clock::time_point heard{};                        ///< the last of those samples
+  int publishers = 0;
+  std::string disagreement;  ///< "" or what the publishers say, for people
+};
+
+GroundStation::Verdict GroundStation::judge(std::uint16_t id, idl::CommandMode mode,
+                                            Clock::time_point since_time) const {
+  // Caller holds the mutex. Active: heard within the stale window.
+  Verdict v;
+  const auto it = impl_->drones.find(id);
+  if (it == impl_->drones.end()) return v;
+  const auto now = Clock::now();
+  bool show = true, refuse = true, newer = true;
+  std::set<idl::FlightMode> modes;
+  for (const auto& [writer, w] : it->second.state_writers) {
+    if (since(w.heard, now) > impl_->config.stale_after_s) continue;
+    ++v.publishers;
+    const idl::FlightMode fm = w.last.flight_mode;
+    modes.insert(fm);
+    show = show && shows_effect(mode, fm);
+    refuse = refuse && refuses(mode, fm);
+    newer = newer && w.heard > since_time;
+    if (w.heard >= v.heard) {
+      v.heard = w.heard;
+      v.mode = fm;
+    }
+  }
+  if (v.publishers == 0) return v;
+  v.all_show = show;
+  v.all_refuse = refuse;
+  v.all_newer = newer;
+  if (modes.size() > 1) {
+    v.disagreement = std::to_string(v.publishers) + " state publishers disagree:";
+    for (const idl::FlightMode fm : modes) v.disagreement += " " + std::string(idl::to_string(fm));
+  }
+  return v;
 }
 
 std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16_t>& targets,
@@ -329,23 +424,18 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
                                                    std::chrono::milliseconds timeout) {
   Impl& m = *impl_;
   std::vector<CommandOutcome> out;
-  // A state already showing the effect (e.g. land on a landed drone) would confirm nothing:
-  // for those, say so instead of timing anything.
-  std::map<std::uint16_t, std::uint32_t> seq_before;
   {
+    // A state already showing the effect (e.g. land on a landed drone) would confirm nothing:
+    // for those, say so instead of timing anything. Never for the stop and its reset.
     const std::lock_guard<std::mutex> lock(m.mutex);
     for (const std::uint16_t id : targets) {
       CommandOutcome o;
       o.drone_id = id;
-      const auto it = m.drones.find(id);
-      if (it != m.drones.end() && it->second.state) {
-        const idl::FlightMode now = it->second.state->flight_mode;
-        if (shows_effect(mode, now)) {
-          o.result = CommandResult::kAlready;
-          o.flight_mode = now;
-          o.detail = "already " + std::string(idl::to_string(now));
-        }
-        seq_before[id] = it->second.state->seq;
+      const Verdict v = judge(id, mode, Clock::time_point{});
+      if (!always_sent(mode) && v.publishers > 0 && v.all_show) {
+        o.result = CommandResult::kAlready;
+        o.flight_mode = v.mode;
+        o.detail = "already " + std::string(idl::to_string(v.mode));
       }
       out.push_back(o);
     }
@@ -361,15 +451,20 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
                                                 std::chrono::system_clock::now().time_since_epoch())
                                                 .count());
     c.z_m = height_m;
+    // The stop and its reset on their own topic first: a flood of commands cannot delay it.
+    if (always_sent(mode)) m.estop_writer->write(c);
     m.command_writer->write(c);
   };
-  const auto send_unconfirmed = [&] {
+  const auto pending = [](const CommandOutcome& o) {
+    return o.result == CommandResult::kTimedOut && o.detail.empty();
+  };
+  const auto send_pending = [&] {
     for (const CommandOutcome& o : out) {
-      if (!o.confirmed()) send(o.drone_id);
+      if (pending(o)) send(o.drone_id);
     }
   };
   const auto sent = Clock::now();
-  send_unconfirmed();
+  send_pending();
   // Sent again every 100 ms until a state shows it: a reader that this writer matched a moment
   // ago may not have matched it back yet and drop the first sample. The commands are
   // idempotent (take-off acts only on a landed drone, land and stop only on a flying one).
@@ -378,38 +473,38 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
   const auto deadline = sent + timeout;
   std::unique_lock<std::mutex> lock(m.mutex);
   for (;;) {
-    bool pending = false;
+    bool any_pending = false;
     for (CommandOutcome& o : out) {
-      if (o.confirmed()) continue;
-      const auto it = m.drones.find(o.drone_id);
-      if (it != m.drones.end() && it->second.state &&
-          (seq_before.count(o.drone_id) == 0 || it->second.state->seq != seq_before[o.drone_id])) {
-        const idl::FlightMode now = it->second.state->flight_mode;
-        if (shows_effect(mode, now)) {
-          o.result = CommandResult::kConfirmed;
-          o.flight_mode = now;
-          o.detail = std::string(idl::to_string(now));
-          const auto heard = it->second.last_heard.value_or(Clock::now());
-          o.latency_ms = std::chrono::duration<double, std::milli>(heard - sent).count();
-          continue;
-        }
+      if (!pending(o)) continue;
+      // Confirmed only by states sent after the command, from every publisher of the drone's
+      // state: a second publisher (a spoofer) can delay a confirmation, never fake one.
+      const Verdict v = judge(o.drone_id, mode, sent);
+      if (v.publishers > 0 && v.all_newer && (v.all_show || v.all_refuse)) {
+        o.result = v.all_show ? CommandResult::kConfirmed : CommandResult::kRefused;
+        o.flight_mode = v.mode;
+        o.detail = v.all_show ? std::string(idl::to_string(v.mode))
+                              : "refused: " + std::string(idl::to_string(v.mode)) +
+                                    " (the emergency stop is latched: tofpilot ground reset)";
+        o.latency_ms = std::chrono::duration<double, std::milli>(v.heard - sent).count();
+        continue;
       }
-      pending = true;
+      o.publishers_disagree = v.disagreement;
+      any_pending = true;
     }
-    if (!pending) break;
+    if (!any_pending) break;
     const auto now = Clock::now();
     if (now >= deadline) {
       for (CommandOutcome& o : out) {
-        if (!o.confirmed()) {
-          o.detail = "no state showing it within " +
-                     seconds_text(std::chrono::duration<double>(timeout).count());
-        }
+        if (!pending(o)) continue;
+        o.detail = "no state showing it within " +
+                   seconds_text(std::chrono::duration<double>(timeout).count()) +
+                   (o.publishers_disagree.empty() ? "" : " (" + o.publishers_disagree + ")");
       }
       break;
     }
     if (now >= next_resend) {
       lock.unlock();
-      send_unconfirmed();
+      send_pending();
       lock.lock();
       next_resend += kResendEvery;
       continue;

@@ -80,9 +80,10 @@ class GroundOverDds : public ::testing::TestWithParam<VendorPair> {
     return s;
   }
 
-  /// Drones 1..n publishing states at 100 Hz and obeying land and emergency stop.
-  void fly_drones(int n) {
-    drone_thread_ = std::thread([this, n] {
+  /// Drones 1..n publishing states at 100 Hz and obeying land and emergency stop (the stop
+  /// latches: they say stopped until a reset); `ignore_stop`: drone 1 flies on regardless.
+  void fly_drones(int n, bool ignore_stop = false) {
+    drone_thread_ = std::thread([this, n, ignore_stop] {
       std::vector<FlightMode> mode(static_cast<std::size_t>(n) + 1, FlightMode::kFlying);
       std::vector<idl::Command> in;
       while (!stop_) {
@@ -91,7 +92,14 @@ class GroundOverDds : public ::testing::TestWithParam<VendorPair> {
         for (const auto& c : in) {
           if (c.drone_id < 1 || c.drone_id > n) continue;
           if (c.mode == CommandMode::kLand) mode[c.drone_id] = FlightMode::kLanding;
-          if (c.mode == CommandMode::kEmergencyStop) mode[c.drone_id] = FlightMode::kCrashed;
+          if (c.mode == CommandMode::kEmergencyStop && !(ignore_stop && c.drone_id == 1)) {
+            mode[c.drone_id] = FlightMode::kStopped;
+          }
+          if (c.mode == CommandMode::kEmergencyStop) ++stops_heard_;
+          if (c.mode == CommandMode::kResetEmergencyStop &&
+              mode[c.drone_id] == FlightMode::kStopped) {
+            mode[c.drone_id] = FlightMode::kLanded;
+          }
         }
         for (int id = 1; id <= n; ++id) {
           states_->write(state(static_cast<std::uint16_t>(id), mode[static_cast<std::size_t>(id)]));
@@ -110,6 +118,7 @@ class GroundOverDds : public ::testing::TestWithParam<VendorPair> {
   std::unique_ptr<dds::Reader<idl::Command>> commands_in_;
   std::thread drone_thread_;
   std::atomic<bool> stop_{false};
+  std::atomic<int> stops_heard_{0};
   std::uint32_t seq_ = 0;
 };
 
@@ -191,16 +200,79 @@ TEST_P(GroundOverDds, EmergencyStopReachesEveryDroneAndIsConfirmedByItsState) {
   ASSERT_EQ(outcomes.size(), 5u);
   for (const auto& o : outcomes) {
     EXPECT_EQ(o.result, CommandResult::kConfirmed) << "drone " << o.drone_id << ": " << o.detail;
-    EXPECT_EQ(o.flight_mode, idl::FlightMode::kCrashed);
-    EXPECT_EQ(o.detail, "crashed");  // what `ground estop` prints
+    EXPECT_EQ(o.flight_mode, idl::FlightMode::kStopped);
     EXPECT_GT(o.latency_ms, 0.0);
   }
-  // A second stop finds them already down and says so instead of timing anything.
+  // A second stop is sent again (a state can lie; a stop costs nothing) and confirmed by a
+  // new state, never answered "already" from an old one.
+  const int heard = stops_heard_;
   const auto again = station_->command({3}, CommandMode::kEmergencyStop, 0.0f, 1s);
   ASSERT_EQ(again.size(), 1u);
-  EXPECT_EQ(again[0].result, CommandResult::kAlready);
-  EXPECT_EQ(again[0].flight_mode, idl::FlightMode::kCrashed);
-  EXPECT_EQ(again[0].detail, "already crashed");
+  EXPECT_EQ(again[0].result, CommandResult::kConfirmed);
+  EXPECT_EQ(again[0].flight_mode, idl::FlightMode::kStopped);
+  EXPECT_TRUE(eventually([&] { return stops_heard_ > heard; }, 2s))
+      << "the second stop was not sent";
+  // Latched: a take-off is refused by the drone's state; the ground's reset clears it.
+  auto up = station_->command({3}, CommandMode::kTakeOff, 0.5f, 1s);
+  EXPECT_EQ(up[0].result, CommandResult::kRefused) << up[0].detail;
+  EXPECT_FALSE(up[0].confirmed());
+  auto reset = station_->command({3}, CommandMode::kResetEmergencyStop, 0.0f, 2s);
+  EXPECT_EQ(reset[0].result, CommandResult::kConfirmed) << reset[0].detail;
+  EXPECT_EQ(reset[0].flight_mode, idl::FlightMode::kLanded);
+}
+
+// Regression (issue 14): a spoofed `landed` state at 2 kHz made `ground estop` skip the drone
+// ("already landed"), send nothing and report success while the drone flew on. Now the stop is
+// always sent, and a confirmation needs every publisher of the drone's state to agree: a
+// second publisher can delay it (reported), never fake it.
+TEST_P(GroundOverDds, ASpoofedStateCannotSkipOrFakeTheEmergencyStop) {
+  fly_drones(1, /*ignore_stop=*/true);  // drone 1 is really flying, and flies on
+  dds::ParticipantConfig pc;
+  pc.vendor = GetParam().writer;
+  pc.name = "spoofer";
+  auto spoofer = dds::Participant::create(pc);
+  auto fake = spoofer->create_writer<idl::DroneState>();
+  std::atomic<FlightMode> claim{FlightMode::kLanded};
+  std::atomic<bool> spoofing{true};
+  std::thread spoof([&] {
+    std::uint32_t seq = 0;
+    while (spoofing) {  // 2 kHz, until the test ends
+      idl::DroneState s{};
+      s.drone_id = 1;
+      s.flight_mode = claim.load();
+      s.seq = ++seq;
+      s.battery_v = 4.0f;
+      fake->write(s);
+      std::this_thread::sleep_for(500us);
+    }
+  });
+  ASSERT_TRUE(station_->wait_for_drones({1}, 10s));
+  ASSERT_TRUE(station_->wait_for_command_reader(10s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const DroneView* d = find(station_->view(), 1);
+        return d != nullptr && d->state_publishers == 2;
+      },
+      5s))
+      << "two publishers of drone 1's state not seen";
+  EXPECT_TRUE(has_alert(find(station_->view(), 1)->alerts, "publishers of its state"));
+
+  const int heard = stops_heard_;
+  auto out = station_->command({1}, CommandMode::kEmergencyStop, 0.0f, 700ms);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].result, CommandResult::kTimedOut) << out[0].detail;
+  EXPECT_GT(stops_heard_.load(), heard) << "the stop was not sent";
+  EXPECT_NE(out[0].detail.find("disagree"), std::string::npos) << out[0].detail;
+
+  // A spoofer that claims the stop worked cannot confirm it either: the drone says flying.
+  claim = FlightMode::kStopped;
+  out = station_->command({1}, CommandMode::kEmergencyStop, 0.0f, 700ms);
+  EXPECT_EQ(out[0].result, CommandResult::kTimedOut) << out[0].detail;
+  EXPECT_FALSE(out[0].confirmed());
+  spoofing = false;
+  spoof.join();
+  fake.reset();
+  spoofer.reset();
 }
 
 TEST_P(GroundOverDds, ACommandNobodyObeysIsReportedUnconfirmed) {

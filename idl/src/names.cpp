@@ -17,16 +17,16 @@ std::string_view to_string(Sensor v) noexcept {
   return name_of(v, std::array<std::string_view, 2>{"front", "back"});
 }
 std::string_view to_string(FlightMode v) noexcept {
-  return name_of(
-      v, std::array<std::string_view, 5>{"landed", "taking_off", "flying", "landing", "crashed"});
+  return name_of(v, std::array<std::string_view, 6>{"landed", "taking_off", "flying", "landing",
+                                                    "crashed", "stopped"});
 }
 std::string_view to_string(BatteryState v) noexcept {
   return name_of(v, std::array<std::string_view, 5>{"on_battery", "charging", "charged",
                                                     "low_power", "shutdown"});
 }
 std::string_view to_string(CommandMode v) noexcept {
-  return name_of(
-      v, std::array<std::string_view, 5>{"idle", "take_off", "velocity", "land", "emergency_stop"});
+  return name_of(v, std::array<std::string_view, 6>{"idle", "take_off", "velocity", "land",
+                                                    "emergency_stop", "reset_estop"});
 }
 std::string_view to_string(DecisionBranch v) noexcept {
   return name_of(v, std::array<std::string_view, 11>{
@@ -43,7 +43,8 @@ std::string_view to_string(LinkState v) noexcept {
   return name_of(v, std::array<std::string_view, 3>{"connecting", "connected", "unreachable"});
 }
 std::string_view to_string(QosProfile p) noexcept {
-  return name_of(p, std::array<std::string_view, 4>{"sensor", "command", "state", "decision"});
+  return name_of(
+      p, std::array<std::string_view, 5>{"sensor", "command", "state", "decision", "estop"});
 }
 std::string_view to_string(MessageKind k) noexcept {
   return name_of(k, std::array<std::string_view, 6>{"DepthFrame", "DroneState", "Command",

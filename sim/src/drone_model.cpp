@@ -108,7 +108,21 @@ void DroneModel::validate(const DroneParams& p) {
 }
 
 void DroneModel::apply(const idl::Command& command, double now_s) noexcept {
-  if (locked_) return;
+  // The emergency stop acts and latches whatever else holds the drone (a watchdog lock too).
+  if (command.mode == idl::CommandMode::kEmergencyStop) {
+    estop_latched_ = true;
+    if (airborne() && phase_ != DronePhase::kFalling) {
+      phase_ = DronePhase::kFalling;
+      landing_cause_ = LandingCause::kEmergencyStop;
+      fall_height_m_ = truth_.position.z - floor_z_m_;
+    }
+    return;
+  }
+  if (command.mode == idl::CommandMode::kResetEmergencyStop) {
+    if (estop_latched_ && !airborne()) estop_latched_ = false;  // on the floor only
+    return;
+  }
+  if (locked_ || estop_latched_) return;
   switch (command.mode) {
     case idl::CommandMode::kIdle: break;
     case idl::CommandMode::kTakeOff:
@@ -142,12 +156,7 @@ void DroneModel::apply(const idl::Command& command, double now_s) noexcept {
       }
       break;
     case idl::CommandMode::kEmergencyStop:
-      if (airborne() && phase_ != DronePhase::kFalling) {
-        phase_ = DronePhase::kFalling;
-        landing_cause_ = LandingCause::kEmergencyStop;
-        fall_height_m_ = truth_.position.z - floor_z_m_;
-      }
-      break;
+    case idl::CommandMode::kResetEmergencyStop: break;  // handled above
   }
 }
 
@@ -312,7 +321,8 @@ idl::FlightMode flight_mode_of(DronePhase phase) noexcept {
 }  // namespace
 
 void DroneModel::fill_common(idl::DroneState* out, Vec2 position, Vec2 velocity) const noexcept {
-  out->flight_mode = flight_mode_of(phase_);
+  out->flight_mode = estop_latched_ && phase_ != DronePhase::kCrashed ? idl::FlightMode::kStopped
+                                                                      : flight_mode_of(phase_);
   const double volts = battery_v();
   out->battery_state =
       volts < p_.low_voltage_v ? idl::BatteryState::kLowPower : idl::BatteryState::kOnBattery;

@@ -499,6 +499,11 @@ struct Simulation::Impl {
     if (mode == idl::CommandMode::kEmergencyStop && d.model.airborne()) {
       d.landing_reason = LandingReason::kEmergencyStop;
     }
+    // Only the ground may undo an emergency stop (docs/topics.md, command conventions).
+    if (mode == idl::CommandMode::kResetEmergencyStop &&
+        cmd.source_id != idl::command_source::kGround) {
+      return;
+    }
     d.model.apply(cmd, now);
   }
 

@@ -16,9 +16,11 @@ DdsLockstepController::DdsLockstepController(const DdsLockstepOptions& options)
   frames_ = participant_->create_writer<idl::DepthFrame>();
   own_ = std::make_unique<OwnCommands>(*participant_, options_.takeoff, options_.takeoff_height_m);
   commands_ = participant_->create_reader<idl::Command>();
+  estop_ = std::make_unique<dds::EstopInbox>(options_.dds);
 }
 
 DdsLockstepController::~DdsLockstepController() {
+  estop_.reset();
   commands_.reset();
   own_.reset();
   frames_.reset();
@@ -41,6 +43,8 @@ bool DdsLockstepController::wait_for_peer(std::chrono::milliseconds timeout,
 
 void DdsLockstepController::exchange(std::uint64_t now_ns, std::span<const DroneUplink> uplinks,
                                      std::vector<idl::Command>* commands) {
+  // An emergency stop or its reset first, before any setpoint of this tick.
+  for (const idl::Command& c : estop_->take()) commands->push_back(c);
   // States first, then frames: the avoidance side decides a frame with the state sent before.
   std::vector<const idl::DepthFrame*> sent;
   bool took_off = false;

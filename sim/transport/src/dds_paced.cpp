@@ -55,6 +55,7 @@ DdsPacedController::DdsPacedController(dds::Participant& participant,
   states_ = participant.create_writer<idl::DroneState>();
   frames_ = participant.create_writer<idl::DepthFrame>();
   commands_ = participant.create_reader<idl::Command>();
+  estop_ = std::make_unique<dds::EstopInbox>(participant.config());
 }
 
 DdsPacedController::~DdsPacedController() = default;
@@ -85,14 +86,16 @@ void DdsPacedController::exchange(std::uint64_t now_ns, std::span<const DroneUpl
     ++counters_.frames_sent;
   }
 
-  in_.clear();
+  // The emergency stop and its reset first, from their own path, then the command topic.
+  in_ = estop_->take();
   commands_->take(&in_);
   for (const idl::Command& c : in_) {
     if (c.source_id == kSimulatorSource || c.mode == idl::CommandMode::kIdle) continue;
     Drone& d = drones_[c.drone_id];
     // After a land or a stop, a velocity setpoint still on its way (sent before its sender
     // heard of the land) must not pull the drone back up: only a take-off re-arms them.
-    if (c.mode == idl::CommandMode::kLand || c.mode == idl::CommandMode::kEmergencyStop) {
+    if (c.mode == idl::CommandMode::kLand || c.mode == idl::CommandMode::kEmergencyStop ||
+        c.mode == idl::CommandMode::kResetEmergencyStop) {
       d.grounded = true;
     } else if (c.mode == idl::CommandMode::kTakeOff) {
       d.grounded = false;

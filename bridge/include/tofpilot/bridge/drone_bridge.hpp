@@ -73,7 +73,8 @@ class DroneBridge {
   };
 
   DroneBridge(DroneEntry entry, std::unique_ptr<Link> link, TocCache* cache, Outputs outputs);
-  /// A command for this drone (any thread).
+  /// A command for this drone (any thread). An emergency stop and its reset are never queued
+  /// behind other commands nor dropped when a flood fills the queue.
   void on_command(const idl::Command& command);
   /// Runs until `stop`; then lands the drone if it was being flown.
   void run(const std::atomic<bool>& stop);
@@ -85,6 +86,8 @@ class DroneBridge {
   void try_connect(Clock::time_point now);
   void publish_link(Clock::time_point now);
   void apply_commands(Clock::time_point now);
+  /// The emergency stop: sent at once, latched, resent while the drone still says it flies.
+  void apply_estop(Clock::time_point now);
   void stream(Clock::time_point now);
   void publish_telemetry(const CrazyflieTelemetry& t);
   void publish_frame(const protocol::TofFrameData& f);
@@ -96,6 +99,8 @@ class DroneBridge {
   Outputs out_;
   std::mutex mutex_;
   std::deque<idl::Command> inbox_;
+  std::atomic<bool> estop_requested_{false};
+  std::atomic<bool> reset_requested_{false};
 
   idl::LinkState state_ = idl::LinkState::kConnecting;
   std::uint32_t reconnects_ = 0;
@@ -112,6 +117,12 @@ class DroneBridge {
   bool streaming_ = false;
   bool holding_ = false;
   bool grounded_ = false;  // after a land or stop: velocity setpoints wait for a take-off
+  // After an emergency stop, until the ground resets it: nothing is forwarded that could make
+  // the drone fly (a Crazyflie locks itself too, until it is rebooted).
+  bool estop_latched_ = false;
+  bool refusal_reported_ = false;
+  Clock::time_point next_estop_{};
+  idl::FlightMode last_mode_ = idl::FlightMode::kLanded;  // as the drone last reported it
   Clock::time_point last_command_{};
   idl::Command setpoint_{};
   float hold_z_m_ = 0.0f;

@@ -77,6 +77,10 @@ struct EndpointStatus {
   std::uint64_t liveliness_lost = 0;   ///< readers: writers that stopped asserting liveliness
 };
 
+/// Tells a sample's writers apart: equal for every sample of one DataWriter, different for
+/// different ones; opaque (a hash of the writer's GUID), 0 = unknown.
+using WriterId = std::uint64_t;
+
 struct SampleCounters {
   std::uint64_t passed = 0;                                  ///< written / delivered
   std::uint64_t filtered = 0;                                ///< readers: other drones
@@ -168,6 +172,9 @@ class Reader {
   /// Listener-style reads: `on_sample` runs on the middleware's thread for every valid
   /// sample. Replaces take()/wait() use; pass nullptr to stop.
   void on_sample(std::function<void(const Msg&)> on_sample);
+  /// The same, with each sample's writer: who said it, for a receiver that must not take one
+  /// publisher's word for another's (two writers of one drone's state).
+  void on_sample_from(std::function<void(const Msg&, WriterId)> on_sample);
   [[nodiscard]] EndpointStatus status() const;
   [[nodiscard]] SampleCounters counters() const;
 

@@ -46,6 +46,9 @@ struct DroneView {
   std::optional<idl::LinkStatus> link;  ///< from the bridge, if one publishes it
   TopicTraffic depth, state_traffic, command_traffic, decision_traffic;
   LinkHealth health = LinkHealth::kLost;
+  /// Distinct DataWriters of its state heard within the stale window: more than one means a
+  /// spoofer or a second simulator or bridge for one drone (an alert).
+  int state_publishers = 0;
   /// Distinct avoidance participants (Command.sender of source 1) heard within the rate window:
   /// more than one means two controllers for one drone.
   int avoid_senders = 0;
@@ -64,9 +67,10 @@ struct StationView {
 enum class CommandResult : std::uint8_t {
   kConfirmed,  ///< a new state showed the command's effect in time
   kAlready,    ///< the drone's state showed the effect before the command was sent
+  kRefused,    ///< the drone's state says it will not (take-off while the e-stop is latched)
   kTimedOut,   ///< no state showing it arrived in time
 };
-/// "confirmed" / "already" / "timed_out".
+/// "confirmed" / "already" / "refused" / "timed_out".
 [[nodiscard]] std::string_view to_string(CommandResult r) noexcept;
 
 /// What a ground command achieved for one drone.
@@ -77,9 +81,13 @@ struct CommandOutcome {
   std::optional<idl::FlightMode> flight_mode;
   double latency_ms = 0.0;  ///< from sending to that state (the round trip through the drone)
   std::string detail;       ///< for people: "landing", "already landed", "no state ... 3.0 s"
+  /// While unconfirmed: what the drone's state publishers said, when more than one disagree.
+  std::string publishers_disagree;
 
   /// The drone shows the effect, now or from before.
-  [[nodiscard]] bool confirmed() const noexcept { return result != CommandResult::kTimedOut; }
+  [[nodiscard]] bool confirmed() const noexcept {
+    return result == CommandResult::kConfirmed || result == CommandResult::kAlready;
+  }
 };
 
 class GroundStation {
@@ -101,8 +109,12 @@ class GroundStation {
 
   /// Sends `mode` (source 0, the ground) to every drone in `targets` at once, then waits up to
   /// `timeout` for each drone's state to show the effect: take-off -> taking off or flying;
-  /// land -> landing or landed; emergency stop -> anything but flying or taking off. Resent
-  /// every 100 ms to the drones that have not shown it yet; latency counts from the first send.
+  /// land -> landing, landed, crashed or stopped; emergency stop -> stopped (latched) or
+  /// crashed; reset -> landed. Only states published after the send count, and only when every
+  /// publisher of the drone's state agrees (a spoofed state cannot confirm anything). The stop
+  /// and the reset are always sent, also to drones whose state says they are down, on
+  /// tofpilot/estop and tofpilot/command. Resent every 100 ms to the drones that have not shown
+  /// it yet; latency counts from the first send.
   std::vector<CommandOutcome> command(const std::vector<std::uint16_t>& targets,
                                       idl::CommandMode mode, float height_m,
                                       std::chrono::milliseconds timeout);
@@ -110,6 +122,10 @@ class GroundStation {
 
  private:
   struct Impl;
+  struct Verdict;
+  /// What the drone's state publishers say about `mode`; the caller holds the lock.
+  [[nodiscard]] Verdict judge(std::uint16_t id, idl::CommandMode mode,
+                              std::chrono::steady_clock::time_point since_time) const;
   std::unique_ptr<Impl> impl_;
   std::uint32_t sender_ = 0;
 };

@@ -17,7 +17,10 @@ enum class FlightMode : std::uint8_t {
   kTakingOff = 1,
   kFlying = 2,
   kLanding = 3,
-  kCrashed = 4
+  kCrashed = 4,
+  /// The emergency stop is latched: motors off (falling, or on the floor), and nothing but an
+  /// explicit reset from the ground (CommandMode::kResetEmergencyStop) makes it fly again.
+  kStopped = 5
 };
 enum class BatteryState : std::uint8_t {
   kOnBattery = 0,
@@ -31,7 +34,10 @@ enum class CommandMode : std::uint8_t {
   kTakeOff = 1,
   kVelocity = 2,
   kLand = 3,
-  kEmergencyStop = 4
+  kEmergencyStop = 4,
+  /// Clears a latched emergency stop (source 0, the ground, only; the drone must be on the
+  /// floor): the drone is landed again and may take off after a take-off command.
+  kResetEmergencyStop = 5
 };
 /// Command.source_id: who commands (docs/topics.md, command conventions).
 namespace command_source {
@@ -66,7 +72,7 @@ constexpr std::uint8_t enum_count<Sensor>() noexcept {
 }
 template <>
 constexpr std::uint8_t enum_count<FlightMode>() noexcept {
-  return 5;
+  return 6;
 }
 template <>
 constexpr std::uint8_t enum_count<BatteryState>() noexcept {
@@ -74,7 +80,7 @@ constexpr std::uint8_t enum_count<BatteryState>() noexcept {
 }
 template <>
 constexpr std::uint8_t enum_count<CommandMode>() noexcept {
-  return 5;
+  return 6;
 }
 template <>
 constexpr std::uint8_t enum_count<DecisionBranch>() noexcept {

@@ -28,7 +28,8 @@ enum class MessageKind : std::uint8_t {
 ///            is 500 ms)
 ///   state    reliable, transient-local, keep-last 1       late joiners get the latest value
 ///   decision best-effort, volatile, keep-last 4
-enum class QosProfile : std::uint8_t { kSensor, kCommand, kState, kDecision };
+///   estop    reliable, volatile, keep-last 8, no deadline (sent on demand, resent until seen)
+enum class QosProfile : std::uint8_t { kSensor, kCommand, kState, kDecision, kEstop };
 
 struct TopicInfo {
   std::string_view name;  ///< DDS topic name
@@ -39,7 +40,7 @@ struct TopicInfo {
   std::string_view description;
 };
 
-inline constexpr std::array<TopicInfo, 7> kTopics{{
+inline constexpr std::array<TopicInfo, 8> kTopics{{
     {"tofpilot/depth", MessageKind::kDepthFrame, "tofpilot::msg::DepthFrame", QosProfile::kSensor,
      15.0, "multi-zone ToF frames (front/back sensor)"},
     {"tofpilot/state", MessageKind::kDroneState, "tofpilot::msg::DroneState", QosProfile::kState,
@@ -54,6 +55,8 @@ inline constexpr std::array<TopicInfo, 7> kTopics{{
      20.0, "simulator ground truth (same type as state; never read by the avoidance core)"},
     {"tofpilot/clock", MessageKind::kSimClock, "tofpilot::msg::SimClock", QosProfile::kState, 10.0,
      "simulation time (drone_id 0; one sample per 0.1 s simulated)"},
+    {"tofpilot/estop", MessageKind::kCommand, "tofpilot::msg::Command", QosProfile::kEstop, 0.0,
+     "emergency stop and its reset, on a path of their own that a command flood cannot delay"},
 }};
 
 /// The topic of that name, if any.

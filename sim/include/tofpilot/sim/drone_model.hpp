@@ -114,6 +114,9 @@ class DroneModel {
   /// After the watchdog cut the motors the firmware stays locked until a reboot: every
   /// command is ignored.
   [[nodiscard]] bool locked() const noexcept { return locked_; }
+  /// An emergency stop latched: take-off, setpoints and land are ignored, and the state says
+  /// FlightMode::kStopped, until a kResetEmergencyStop on the floor.
+  [[nodiscard]] bool estop_latched() const noexcept { return estop_latched_; }
   [[nodiscard]] double battery_v() const noexcept;
   [[nodiscard]] double state_of_charge() const noexcept { return charge_; }
   /// Set the remaining charge (0..1): tests and scenarios that start with a used battery.
@@ -164,6 +167,7 @@ class DroneModel {
   double charge_ = 1.0;  // 1 full .. 0 at the low-voltage point under hover load
   double fall_height_m_ = 0.0;
   bool locked_ = false;
+  bool estop_latched_ = false;
 };
 
 }  // namespace tofpilot::sim

@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "tofpilot/dds/estop_inbox.hpp"
 #include "tofpilot/dds/participant.hpp"
 #include "tofpilot/sim/controller.hpp"
 #include "tofpilot/sim/transport/dds_paced.hpp"
@@ -60,6 +61,7 @@ class DdsLockstepController final : public Controller {
   std::unique_ptr<dds::Writer<idl::DepthFrame>> frames_;
   std::unique_ptr<OwnCommands> own_;
   std::unique_ptr<dds::Reader<idl::Command>> commands_;
+  std::unique_ptr<dds::EstopInbox> estop_;  ///< tofpilot/estop, applied before anything else
   std::vector<idl::Command> in_;
   Counters counters_;
 };

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "tofpilot/dds/estop_inbox.hpp"
 #include "tofpilot/dds/participant.hpp"
 #include "tofpilot/sim/controller.hpp"
 #include "tofpilot/sim/engine.hpp"
@@ -62,7 +63,8 @@ struct DdsPacedOptions {
 /// Writes one tick's DroneState and DepthFrame samples and returns the commands that arrived.
 class DdsPacedController final : public Controller {
  public:
-  /// `participant` must outlive the controller. @throws dds::DdsError.
+  /// `participant` must outlive the controller; the emergency stop gets a participant of its
+  /// own on the same domain (dds::EstopInbox). @throws dds::DdsError.
   DdsPacedController(dds::Participant& participant, const DdsPacedOptions& options);
   ~DdsPacedController() override;
   void exchange(std::uint64_t now_ns, std::span<const DroneUplink> uplinks,
@@ -98,6 +100,7 @@ class DdsPacedController final : public Controller {
   std::unique_ptr<dds::Writer<idl::DepthFrame>> frames_;
   OwnCommands own_;
   std::unique_ptr<dds::Reader<idl::Command>> commands_;
+  std::unique_ptr<dds::EstopInbox> estop_;  ///< tofpilot/estop, applied before anything else
   std::map<std::uint16_t, Drone> drones_;
   std::vector<idl::Command> in_;
   std::vector<std::string> events_;
