@@ -89,7 +89,7 @@ tofpilot_add_test(SCRIPT multihost_test.sh ARGS $<TARGET_FILE:tofpilot>
 # The radio path end to end (sim --crtp-udp, bridge, avoid) against DDS-direct; the bridge's
 # deadman, an absent drone, a simulator restart.
 tofpilot_add_test(SRC crtp_flight_test.cpp
-                  LINKLIBS tofpilot::dds tofpilot::testing nlohmann_json::nlohmann_json
+                  LINKLIBS tofpilot::dds tofpilot::ground tofpilot::testing nlohmann_json::nlohmann_json
                   USES_CLI LABELS bridge dds NETNS)
 # `tofpilot bench bridge` end to end on both vendors (figures not judged).
 foreach(vendor fastdds cyclone)

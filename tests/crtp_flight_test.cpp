@@ -21,6 +21,7 @@
 #include "testing/process.hpp"
 
 #include "tofpilot/dds/participant.hpp"
+#include "tofpilot/ground/station.hpp"
 
 namespace tofpilot {
 namespace {
@@ -248,6 +249,49 @@ TEST_F(CrtpFlight, DeadmanHoldsThenLandsAndAnAbsentDroneIsReported) {
   states.reset();
   commands.reset();
   p.reset();
+}
+
+// Regression (issue 14): the stop must latch on the radio path too. Through the bridge, the
+// emulated Crazyflie locks itself as the firmware does (until a reboot): the ground's take-off is
+// refused, and the ground's reset clears the bridge's latch but not the drone's, which still
+// says stopped, so the reset is reported unconfirmed and the drone stays on the floor.
+TEST_F(CrtpFlight, TheEmergencyStopLatchesOnTheRadioPath) {
+  const auto config = write("cf.yaml", "drones:\n  - {id: 1, uri: udp://127.0.0.1:19850}\n");
+  auto bridge =
+      start({"bridge", "--config", config.string(), "--toc-cache", (dir_ / "toc").string()},
+            "bridge.log");
+  auto sim = start({"sim", "serve", "--world", "wall", "--duration", "60", "--seed", "3",
+                    "--crtp-udp", "19850"},
+                   "sim.log");
+  ground::StationConfig sc;
+  sc.dds.name = "estop test ground";
+  ground::GroundStation station(sc);
+  const auto mode_of = [&]() -> std::optional<idl::FlightMode> {
+    for (const auto& d : station.view().drones) {
+      if (d.drone_id == 1 && d.state) return d.state->flight_mode;
+    }
+    return std::nullopt;
+  };
+  ASSERT_TRUE(eventually([&] { return mode_of() == idl::FlightMode::kFlying; }, 20s))
+      << read("bridge.log") << read("sim.log");
+  auto out = station.command({1}, idl::CommandMode::kEmergencyStop, 0.0f, 3s);
+  ASSERT_EQ(out[0].result, ground::CommandResult::kConfirmed) << out[0].detail << read("bridge.log");
+  EXPECT_EQ(out[0].flight_mode, idl::FlightMode::kStopped);
+  out = station.command({1}, idl::CommandMode::kTakeOff, 0.5f, 2s);
+  EXPECT_EQ(out[0].result, ground::CommandResult::kRefused) << out[0].detail;
+  out = station.command({1}, idl::CommandMode::kResetEmergencyStop, 0.0f, 1s);
+  EXPECT_EQ(out[0].result, ground::CommandResult::kTimedOut)
+      << "the emulated Crazyflie should stay locked until a reboot: " << out[0].detail;
+  out = station.command({1}, idl::CommandMode::kTakeOff, 0.5f, 2s);
+  EXPECT_EQ(out[0].result, ground::CommandResult::kRefused) << out[0].detail;
+  EXPECT_EQ(mode_of(), idl::FlightMode::kStopped);
+  for (const auto& d : station.view().drones) {
+    if (d.drone_id == 1 && d.truth) {
+      EXPECT_LT(d.truth->position_m[2], 0.02f) << "it flies again";
+    }
+  }
+  stop(sim.get());
+  stop(bridge.get());
 }
 
 }  // namespace

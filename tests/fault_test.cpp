@@ -234,6 +234,52 @@ TEST_F(FaultTest, EmergencyStopReachesEveryDroneWithin100Ms) {
               kDrones, worst_ms);
 }
 
+// Regression (issue 14): over DDS the stop did not latch: a take-off after a confirmed stop
+// flew the drone again. It latches until the ground's reset, on purpose, and only then does a
+// take-off fly it; the take-offs a tool (source 3) or the reset of a tool cannot undo it.
+TEST_F(FaultTest, EmergencyStopLatchesUntilTheGroundResetsIt) {
+  avoid_ = start_avoid("avoid.log");
+  sim_ = start_sim(2, 2.0);
+  ASSERT_TRUE(eventually([&] { return all_flying(2); }, 30s)) << logs();
+  auto out = station_->command({1}, idl::CommandMode::kEmergencyStop, 0.0f, 2s);
+  ASSERT_EQ(out[0].result, ground::CommandResult::kConfirmed) << out[0].detail;
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto v = station_->view();
+        return v.drones.size() == 2 && v.drones[0].truth && v.drones[0].truth->position_m[2] < 0.02f;
+      },
+      10s))
+      << "drone 1 did not come down";
+  // A take-off from the ground, and a reset and take-off from a tool: all refused.
+  out = station_->command({1}, idl::CommandMode::kTakeOff, 0.5f, 1s);
+  EXPECT_EQ(out[0].result, ground::CommandResult::kRefused) << out[0].detail;
+  const auto tool = [&](const std::string& mode) {
+    testing::ChildProcess pub(kTofpilot,
+                              {"topic", "pub", mode == "reset_estop" ? "tofpilot/estop" : "tofpilot/command",
+                               "{mode: " + mode + ", z_m: 0.5}", "--drone", "1", "-t", "5", "-r",
+                               "20", "--wait-matching", "5"},
+                              scratch_.path() / "tool.log", "/dev/null");
+    ASSERT_TRUE(pub.wait_for_exit(10s));
+    EXPECT_EQ(pub.exit_code(), 0) << pub.log();
+  };
+  tool("reset_estop");
+  tool("take_off");
+  std::this_thread::sleep_for(1s);  // whatever those would do has happened by now (2x time)
+  {
+    const auto v = station_->view();
+    ASSERT_TRUE(v.drones[0].state && v.drones[0].truth);
+    EXPECT_EQ(v.drones[0].state->flight_mode, FlightMode::kStopped);
+    EXPECT_LT(v.drones[0].truth->position_m[2], 0.02f) << "drone 1 flies again after a stop";
+    EXPECT_EQ(v.drones[1].state->flight_mode, FlightMode::kFlying) << "drone 2 was not stopped";
+  }
+  // The ground's reset: landed again; then a take-off flies it.
+  out = station_->command({1}, idl::CommandMode::kResetEmergencyStop, 0.0f, 2s);
+  ASSERT_EQ(out[0].result, ground::CommandResult::kConfirmed) << out[0].detail;
+  EXPECT_EQ(out[0].flight_mode, FlightMode::kLanded);
+  out = station_->command({1}, idl::CommandMode::kTakeOff, 0.5f, 3s);
+  EXPECT_EQ(out[0].result, ground::CommandResult::kConfirmed) << out[0].detail;
+}
+
 // Regression (issue 14): four `topic pub -r 100000` flooding one drone's commands delayed its
 // stop to 511 ms (1.1 s here) and caused deadman holds on the others. The stop must get through
 // the flood within the same 100 ms, to every drone, and hold (latched) while the flood goes on.
