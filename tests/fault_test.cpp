@@ -308,6 +308,14 @@ void FaultTest::stop_under_flood(const std::string& vendor) {
   }
   std::this_thread::sleep_for(2s);  // the flood at full rate (a load, not a wait for an event)
   for (const auto& f : flood) ASSERT_TRUE(f->running()) << "a flooder ended before the stop";
+  // The others fly on under avoidance through the flood (regression: deadman holds on them).
+  int flying_on = 0;
+  for (const DroneView& d : station_->view().drones) {
+    if (d.drone_id == kFlooded || !d.truth || !d.state) continue;
+    // (Speed from the truth, which the station reads apart from the flooded topic.)
+    flying_on += d.state->flight_mode == FlightMode::kFlying && speed(*d.truth) > 0.2 ? 1 : 0;
+  }
+  EXPECT_EQ(flying_on, kDrones - 1) << "drones held or slowed by a flood of another's commands";
   std::vector<std::uint16_t> all;
   for (const DroneView& d : station_->view().drones) all.push_back(d.drone_id);
   ASSERT_EQ(all.size(), static_cast<std::size_t>(kDrones));

@@ -18,9 +18,14 @@ AvoidServiceConfig with_random_sender(AvoidServiceConfig config) {
 AvoidParticipant::AvoidParticipant(const AvoidParticipantOptions& options, std::ostream* log)
     : options_(options), log_(log), service_(with_random_sender(options.service)) {
   participant_ = dds::Participant::create(options_.dds);
+  // The command topic, which anyone may flood, on a participant of its own: its own sockets
+  // and receive threads, so that a flood does not delay the depth frames and states.
+  dds::ParticipantConfig commands_config = options_.dds;
+  commands_config.name += " (commands)";
+  commands_participant_ = dds::Participant::create(commands_config);
   depth_ = participant_->create_reader<idl::DepthFrame>();
   state_ = participant_->create_reader<idl::DroneState>();
-  ground_ = participant_->create_reader<idl::Command>();
+  ground_ = commands_participant_->create_reader<idl::Command>();
   command_ = participant_->create_writer<idl::Command>();
   decision_ = participant_->create_writer<idl::AvoidanceDecision>();
 }
@@ -32,6 +37,7 @@ AvoidParticipant::~AvoidParticipant() {
   ground_.reset();
   state_.reset();
   depth_.reset();
+  commands_participant_.reset();
   participant_.reset();
 }
 

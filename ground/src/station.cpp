@@ -96,12 +96,12 @@ struct GroundStation::Impl {
   std::optional<idl::SimClock> clock;
   Clock::time_point clock_time{};
   std::uint32_t seq = 0;
-  // Two participants, so that each has its own sockets and receive threads: `participant` for
+  // Three participants, so that each has its own sockets and receive threads: `participant` for
   // what confirms commands and judges links (state, truth, link, clock) and writes commands;
-  // `traffic` for the busy and untrusted topics that are only counted (depth, decision, and
-  // the command topic anyone may flood). A command flood then cannot delay the states that
-  // confirm an emergency stop.
-  std::unique_ptr<dds::Participant> participant, traffic;
+  // `traffic` for the busy topics that are only counted (depth, decision); `commands` for the
+  // command topic, which anyone may flood. A command flood then delays neither the states that
+  // confirm an emergency stop nor the decisions the monitor shows.
+  std::unique_ptr<dds::Participant> participant, traffic, commands;
   std::unique_ptr<dds::Reader<idl::DroneState>> state_reader, truth_reader;
   std::unique_ptr<dds::Reader<idl::DepthFrame>> depth_reader;
   std::unique_ptr<dds::Reader<idl::AvoidanceDecision>> decision_reader;
@@ -125,6 +125,9 @@ GroundStation::GroundStation(const StationConfig& config) : impl_(std::make_uniq
   dds::ParticipantConfig traffic_config = config.dds;
   traffic_config.name += " (traffic)";
   m.traffic = dds::Participant::create(traffic_config);
+  dds::ParticipantConfig commands_config = config.dds;
+  commands_config.name += " (commands)";
+  m.commands = dds::Participant::create(commands_config);
   const double window = config.rate_window_s;
   m.state_reader = m.participant->create_reader<idl::DroneState>();
   m.state_reader->on_sample_from([&m, window](const idl::DroneState& s, dds::WriterId writer) {
@@ -165,7 +168,7 @@ GroundStation::GroundStation(const StationConfig& config) : impl_(std::make_uniq
     r.decision = d;
     r.decisions.add(Clock::now(), window);
   });
-  m.command_reader = m.traffic->create_reader<idl::Command>();
+  m.command_reader = m.commands->create_reader<idl::Command>();
   m.command_reader->on_sample([&m, window](const idl::Command& c) {
     if (!m.wanted(c.drone_id)) return;
     const std::lock_guard<std::mutex> lock(m.mutex);
@@ -205,6 +208,7 @@ GroundStation::~GroundStation() {
   m.clock_reader.reset();
   m.command_writer.reset();
   m.estop_writer.reset();
+  m.commands.reset();
   m.traffic.reset();
   m.participant.reset();
 }
@@ -317,7 +321,7 @@ bool GroundStation::wait_for_drones(const std::set<std::uint16_t>& wanted,
 }
 
 bool GroundStation::wait_for_command_reader(std::chrono::milliseconds timeout) {
-  // Another participant's reader: the station's own command reader (on its traffic
+  // Another participant's reader: the station's own command reader (on its `commands`
   // participant) is discovered and matched too, so one more than that.
   const auto remote_readers = [&] {
     int n = 0;

@@ -45,6 +45,7 @@ class AvoidParticipant {
   std::ostream* log_;
   AvoidService service_;
   std::unique_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Participant> commands_participant_;  ///< tofpilot/command, read
   std::unique_ptr<dds::Reader<idl::DepthFrame>> depth_;
   std::unique_ptr<dds::Reader<idl::DroneState>> state_;
   std::unique_ptr<dds::Reader<idl::Command>> ground_;
