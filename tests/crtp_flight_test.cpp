@@ -260,9 +260,9 @@ TEST_F(CrtpFlight, TheEmergencyStopLatchesOnTheRadioPath) {
   auto bridge =
       start({"bridge", "--config", config.string(), "--toc-cache", (dir_ / "toc").string()},
             "bridge.log");
-  auto sim = start({"sim", "serve", "--world", "wall", "--duration", "60", "--seed", "3",
-                    "--crtp-udp", "19850"},
-                   "sim.log");
+  auto sim = start(
+      {"sim", "serve", "--world", "wall", "--duration", "60", "--seed", "3", "--crtp-udp", "19850"},
+      "sim.log");
   ground::StationConfig sc;
   sc.dds.name = "estop test ground";
   ground::GroundStation station(sc);
@@ -274,8 +274,15 @@ TEST_F(CrtpFlight, TheEmergencyStopLatchesOnTheRadioPath) {
   };
   ASSERT_TRUE(eventually([&] { return mode_of() == idl::FlightMode::kFlying; }, 20s))
       << read("bridge.log") << read("sim.log");
+  // The frame from the emulated decks: the wall world flies the flow deck alone.
+  for (const auto& d : station.view().drones) {
+    if (d.drone_id == 1) {
+      EXPECT_EQ(d.state->position_frame, idl::PositionFrame::kOdometry);
+    }
+  }
   auto out = station.command({1}, idl::CommandMode::kEmergencyStop, 0.0f, 3s);
-  ASSERT_EQ(out[0].result, ground::CommandResult::kConfirmed) << out[0].detail << read("bridge.log");
+  ASSERT_EQ(out[0].result, ground::CommandResult::kConfirmed)
+      << out[0].detail << read("bridge.log");
   EXPECT_EQ(out[0].flight_mode, idl::FlightMode::kStopped);
   out = station.command({1}, idl::CommandMode::kTakeOff, 0.5f, 2s);
   EXPECT_EQ(out[0].result, ground::CommandResult::kRefused) << out[0].detail;

@@ -246,7 +246,8 @@ TEST_F(FaultTest, EmergencyStopLatchesUntilTheGroundResetsIt) {
   ASSERT_TRUE(eventually(
       [&] {
         const auto v = station_->view();
-        return v.drones.size() == 2 && v.drones[0].truth && v.drones[0].truth->position_m[2] < 0.02f;
+        return v.drones.size() == 2 && v.drones[0].truth &&
+               v.drones[0].truth->position_m[2] < 0.02f;
       },
       10s))
       << "drone 1 did not come down";
@@ -254,11 +255,12 @@ TEST_F(FaultTest, EmergencyStopLatchesUntilTheGroundResetsIt) {
   out = station_->command({1}, idl::CommandMode::kTakeOff, 0.5f, 1s);
   EXPECT_EQ(out[0].result, ground::CommandResult::kRefused) << out[0].detail;
   const auto tool = [&](const std::string& mode) {
-    testing::ChildProcess pub(kTofpilot,
-                              {"topic", "pub", mode == "reset_estop" ? "tofpilot/estop" : "tofpilot/command",
-                               "{mode: " + mode + ", z_m: 0.5}", "--drone", "1", "-t", "5", "-r",
-                               "20", "--wait-matching", "5"},
-                              scratch_.path() / "tool.log", "/dev/null");
+    testing::ChildProcess pub(
+        kTofpilot,
+        {"topic", "pub", mode == "reset_estop" ? "tofpilot/estop" : "tofpilot/command",
+         "{mode: " + mode + ", z_m: 0.5}", "--drone", "1", "-t", "5", "-r", "20", "--wait-matching",
+         "5"},
+        scratch_.path() / "tool.log", "/dev/null");
     ASSERT_TRUE(pub.wait_for_exit(10s));
     EXPECT_EQ(pub.exit_code(), 0) << pub.log();
   };

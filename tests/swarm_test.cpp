@@ -117,5 +117,76 @@ INSTANTIATE_TEST_SUITE_P(Worlds, SwarmOverDds,
                            return std::string(p.param.world) + "_" + std::to_string(p.param.drones);
                          });
 
+// Full flights (each world's own duration), seeds 1-3, in-process (`sim run`, the same
+// AvoidService as `tofpilot avoid`), with positions in one shared frame: no drone may hit
+// another. Asserted from the `--json` crash kind. (Over DDS: the demo's default swarm below,
+// and the bounded minute above.)
+struct FullFlightCase {
+  const char* world;
+  int drones;
+};
+
+class SwarmFullFlights : public ::testing::TestWithParam<FullFlightCase> {};
+
+TEST_P(SwarmFullFlights, NoDroneDroneCollisionOverWholeFlightsAndSeeds) {
+  const FullFlightCase c = GetParam();
+  testing::ScratchDir scratch("swarm_full");
+  int drones_total = 0, obstacle_crashes = 0;
+  for (const int seed : {1, 2, 3}) {
+    const auto json = scratch.path() / ("seed" + std::to_string(seed) + ".json");
+    ChildProcess run(kTofpilot,
+                     {"sim", "run", "--world", c.world, "--drones", std::to_string(c.drones),
+                      "--positioning", "absolute", "--seed", std::to_string(seed), "--json"},
+                     scratch.path() / "run.log", json);
+    ASSERT_TRUE(run.wait_for_exit(120s));
+    ASSERT_EQ(run.exit_code(), 0) << run.log();
+    const auto drones = summaries_of(testing::slurp(json));
+    ASSERT_EQ(drones.size(), static_cast<std::size_t>(c.drones));
+    for (const nlohmann::json& d : drones) {
+      EXPECT_NE(d.at("crash_kind"), "drone") << c.world << " seed " << seed << ": " << d.dump();
+      EXPECT_FALSE(d.at("airborne_at_end").get<bool>()) << "not a whole flight: " << d.dump();
+      obstacle_crashes += d.at("crash_kind") == "obstacle" ? 1 : 0;
+      ++drones_total;
+    }
+  }
+  std::printf(
+      "swarm %s, %d drones x seeds 1-3, whole flights: 0 drone-drone collisions of %d "
+      "drones, %d obstacle crashes\n",
+      c.world, c.drones, drones_total, obstacle_crashes);
+}
+
+INSTANTIATE_TEST_SUITE_P(Worlds, SwarmFullFlights,
+                         ::testing::Values(FullFlightCase{"maze", 10}, FullFlightCase{"office", 5},
+                                           FullFlightCase{"hall", 20}),
+                         [](const ::testing::TestParamInfo<FullFlightCase>& p) {
+                           return std::string(p.param.world) + "_" + std::to_string(p.param.drones);
+                         });
+
+// Regression (issue 14): the README's demo (maze, 3 drones, seed 7) ended with drones 1 and 3
+// colliding at 18.1 s: the maze flies the flow deck, whose positions the swarm guard cannot
+// compare. The demo now flies a swarm only with a shared frame, and refuses flow for a swarm.
+TEST(DemoSwarm, TheReadmeDemoFliesItsWholeFlightWithoutADroneDroneCollision) {
+  testing::ScratchDir scratch("demo_swarm");
+  for (const int seed : {7, 8}) {
+    const auto json = scratch.path() / ("demo" + std::to_string(seed) + ".json");
+    ChildProcess demo(kTofpilot,
+                      {"demo", "--seed", std::to_string(seed), "--no-monitor", "--json", "--domain",
+                       std::to_string(40 + seed), "--out", (scratch.path() / "out").string()},
+                      scratch.path() / "demo.log", json);
+    ASSERT_TRUE(demo.wait_for_exit(200s));
+    ASSERT_EQ(demo.exit_code(), 0) << demo.log();
+    const auto drones = summaries_of(testing::slurp(json));
+    ASSERT_EQ(drones.size(), 3u) << demo.log();
+    for (const nlohmann::json& d : drones) {
+      EXPECT_NE(d.at("crash_kind"), "drone") << "seed " << seed << ": " << d.dump();
+      EXPECT_FALSE(d.at("airborne_at_end").get<bool>()) << d.dump();
+    }
+  }
+  ChildProcess flow(kTofpilot, {"demo", "--positioning", "flow", "--drones", "3"},
+                    scratch.path() / "flow.log");
+  ASSERT_TRUE(flow.wait_for_exit(20s));
+  EXPECT_EQ(flow.exit_code(), 2) << "a flow-deck swarm must be refused: " << flow.log();
+}
+
 }  // namespace
 }  // namespace tofpilot

@@ -69,6 +69,23 @@ void AvoidService::observe_state(const idl::DroneState& state) {
   n.x_m = state.position_m[0];
   n.y_m = state.position_m[1];
   n.yaw_deg = state.yaw_deg;
+  n.frame = state.position_frame;
+  n.up = state.flight_mode == idl::FlightMode::kFlying ||
+         state.flight_mode == idl::FlightMode::kTakingOff ||
+         state.flight_mode == idl::FlightMode::kLanding;
+}
+
+bool AvoidService::flies_blind(std::uint16_t id) const {
+  const auto self = neighbours_.find(id);
+  if (self == neighbours_.end()) return false;
+  bool others_up = false;
+  bool all_world = self->second.frame == idl::PositionFrame::kWorld;
+  for (const auto& [other_id, o] : neighbours_) {
+    if (other_id == id || !o.up) continue;
+    others_up = true;
+    all_world = all_world && o.frame == idl::PositionFrame::kWorld;
+  }
+  return others_up && !all_world;
 }
 
 namespace {
@@ -95,6 +112,10 @@ bool AvoidService::apply_swarm_guard(const idl::DepthFrame& frame, idl::Command*
   const auto self_it = neighbours_.find(id);
   if (!g.enabled || self_it == neighbours_.end() || neighbours_.size() < 2) return false;
   const Neighbour& self = self_it->second;
+  // A position in an unknown frame means nothing to another drone's. Odometry is used as a
+  // best effort (it starts from a known spawn, then drifts): measured, ignoring it tripled the
+  // drone-drone collisions of flow-deck swarms (docs/avoidance.md); flies_blind() warns of it.
+  if (self.frame == idl::PositionFrame::kUnknown) return false;
   constexpr float kPi = 3.14159265358979f;
   const float yaw = self.yaw_deg * kPi / 180.0f;
   const float cone = g.cone_half_angle_deg * kPi / 180.0f;
@@ -103,7 +124,7 @@ bool AvoidService::apply_swarm_guard(const idl::DepthFrame& frame, idl::Command*
   float turn = 0.0f;
   for (const auto& [other_id, o] : neighbours_) {
     // Parked and crashed drones count too: flying over one risks landing on it.
-    if (other_id == id) continue;
+    if (other_id == id || o.frame == idl::PositionFrame::kUnknown) continue;
     const float dx = o.x_m - self.x_m;
     const float dy = o.y_m - self.y_m;
     const float dist = std::hypot(dx, dy);
@@ -245,6 +266,19 @@ void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
   c.yaw_rate_dps = config_.steering ? decision.setpoint.yaw_rate_dps : 0.0f;
   c.z_m = decision.setpoint.z_m;
   if (apply_swarm_guard(frame, &c)) ++d.stats.guard_frames;
+  if (config_.swarm.enabled && flies_blind(frame.drone_id)) {
+    ++d.stats.blind_frames;
+    if (!d.blind_reported) {
+      d.blind_reported = true;
+      const auto self = neighbours_.find(frame.drone_id);
+      out->warnings.push_back(
+          "drone " + std::to_string(frame.drone_id) +
+          ": flies in a swarm without a shared position frame (its position is " +
+          std::string(idl::to_string(self->second.frame)) +
+          " or another drone's is not world): the swarm guard cannot keep it apart; fly "
+          "swarms with absolute positioning (Lighthouse, UWB, motion capture)");
+    }
+  }
   d.hold_z_m = c.z_m;
   out->commands.push_back(c);
 

@@ -432,10 +432,12 @@ TEST(AvoidService, TwoParticipantsStartingTogetherAgreeOnOneByTheLowerSenderId) 
   EXPECT_TRUE(out_b.commands.empty());
 }
 
-idl::DroneState at(std::uint16_t id, float x, float y, float yaw_deg, std::uint64_t t) {
+idl::DroneState at(std::uint16_t id, float x, float y, float yaw_deg, std::uint64_t t,
+                   idl::PositionFrame frame = idl::PositionFrame::kWorld) {
   idl::DroneState s = state(id, FlightMode::kFlying, t);
   s.position_m = {x, y, 0.6f};
   s.yaw_deg = yaw_deg;
+  s.position_frame = frame;
   return s;
 }
 
@@ -445,8 +447,13 @@ idl::DepthFrame clear_view(std::uint16_t id, std::uint64_t t) {
   return f;
 }
 
-/// The command drone 1 gets after 10 frames with drone 2 placed at (x, y), facing yaw2.
-idl::Command guarded(float x2, float y2, bool guard, float yaw2 = 180.0f) {
+/// The command drone 1 gets after 10 frames with drone 2 placed at (x, y), facing yaw2; both
+/// report positions in `frame` (drone 2 in `frame2`). Warnings and stats go to the pointers.
+idl::Command guarded(float x2, float y2, bool guard, float yaw2 = 180.0f,
+                     idl::PositionFrame frame = idl::PositionFrame::kWorld,
+                     idl::PositionFrame frame2 = idl::PositionFrame::kWorld,
+                     std::vector<std::string>* warnings = nullptr,
+                     AvoidService::DroneStats* stats = nullptr) {
   AvoidServiceConfig config;
   config.swarm.enabled = guard;
   AvoidService service(config);
@@ -454,12 +461,46 @@ idl::Command guarded(float x2, float y2, bool guard, float yaw2 = 180.0f) {
   idl::Command last{};
   for (std::uint64_t k = 1; k <= 10; ++k) {
     out.clear();
-    service.on_state(at(1, 0.0f, 0.0f, 0.0f, k * kFramePeriodNs - 1), &out);
-    service.observe_state(at(2, x2, y2, yaw2, k * kFramePeriodNs - 1));
+    service.on_state(at(1, 0.0f, 0.0f, 0.0f, k * kFramePeriodNs - 1, frame), &out);
+    service.observe_state(at(2, x2, y2, yaw2, k * kFramePeriodNs - 1, frame2));
     service.on_depth(clear_view(1, k * kFramePeriodNs), &out);
     if (!out.commands.empty()) last = out.commands.back();
+    if (warnings) warnings->insert(warnings->end(), out.warnings.begin(), out.warnings.end());
   }
+  if (stats) *stats = *service.stats(1);
   return last;
+}
+
+// Regression (issue 14): the guard compared flow-deck positions as if they shared a frame, and
+// nobody said so. Now only positions that can be compared count, and flying in a swarm without
+// the shared world frame is warned about once and counted on every frame.
+TEST(AvoidService, SwarmGuardComparesOnlyComparablePositionsAndWarnsOfASwarmWithoutASharedFrame) {
+  using idl::PositionFrame;
+  const idl::Command free = guarded(5.0f, 0.0f, true);
+  std::vector<std::string> warnings;
+  AvoidService::DroneStats stats;
+  // In the world frame: slowed for the drone 0.9 m ahead, no warning, nothing blind.
+  const idl::Command world = guarded(0.9f, 0.0f, true, 180.0f, PositionFrame::kWorld,
+                                     PositionFrame::kWorld, &warnings, &stats);
+  EXPECT_LT(world.vx_mps, free.vx_mps);
+  EXPECT_TRUE(warnings.empty());
+  EXPECT_EQ(stats.blind_frames, 0u);
+  // An unknown frame means nothing: not slowed (the sensor alone), warned once, all blind.
+  warnings.clear();
+  const idl::Command unknown = guarded(0.9f, 0.0f, true, 180.0f, PositionFrame::kWorld,
+                                       PositionFrame::kUnknown, &warnings, &stats);
+  EXPECT_FLOAT_EQ(unknown.vx_mps, free.vx_mps);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("without a shared position frame"), std::string::npos);
+  EXPECT_EQ(stats.blind_frames, stats.frames);
+  EXPECT_GT(stats.frames, 0u);
+  // Odometry: used as a best effort (slowed), but still warned about and counted as blind.
+  warnings.clear();
+  const idl::Command odometry = guarded(0.9f, 0.0f, true, 180.0f, PositionFrame::kOdometry,
+                                        PositionFrame::kOdometry, &warnings, &stats);
+  EXPECT_LT(odometry.vx_mps, free.vx_mps);
+  EXPECT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(stats.blind_frames, stats.frames);
 }
 
 TEST(AvoidService, SwarmGuardSlowsForADroneAheadAndStopsInsideTheStopDistance) {

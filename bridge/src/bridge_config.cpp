@@ -57,11 +57,17 @@ void apply_settings(const YAML::Node& node, const std::string& where, DroneSetti
       s->land_duration_s = number(v, at, 0.5, 30.0);
     } else if (key == "state_period_ms") {
       s->state_period_ms = static_cast<std::uint16_t>(number(v, at, 5.0, 1000.0));
+    } else if (key == "positioning") {
+      const std::string p = v.IsScalar() ? v.Scalar() : "";
+      if (p != "auto" && p != "world" && p != "odometry") {
+        fail(at, "expected auto, world or odometry (got '" + p + "')");
+      }
+      s->positioning = p;
     } else if (other_keys.count(key) == 0) {
       fail(at,
            "unknown key (settings: setpoint_hz, hold_after_s, land_after_s, "
            "unreachable_after_s, reconnect_every_s, takeoff_duration_s, land_duration_s, "
-           "state_period_ms)");
+           "state_period_ms, positioning)");
     }
   }
   if (s->land_after_s > 0.0 && s->hold_after_s > 0.0 && s->land_after_s <= s->hold_after_s) {

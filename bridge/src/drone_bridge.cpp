@@ -83,6 +83,7 @@ void DroneBridge::try_connect(Clock::time_point now) {
             std::to_string(c.toc_cache_hits) + " TOC(s) from the cache)");
     }
     was_connected_ = true;
+    frame_ = judge_frame();
     next_setpoint_ = Clock::now();
     last_telemetry_ = Clock::now();  // the blocks must deliver from now on
     return;
@@ -102,6 +103,19 @@ bool is_up(idl::FlightMode m) {
 }
 
 }  // namespace
+
+idl::PositionFrame DroneBridge::judge_frame() {
+  const std::string& p = entry_.settings.positioning;
+  if (p == "world") return idl::PositionFrame::kWorld;
+  if (p == "odometry") return idl::PositionFrame::kOdometry;
+  const auto on = [&](std::string_view deck) {
+    const auto v = client_.get_param(deck);
+    return v && *v != 0.0;
+  };
+  if (on("deck.bcLighthouse4") || on("deck.bcLoco")) return idl::PositionFrame::kWorld;
+  if (on("deck.bcFlow2")) return idl::PositionFrame::kOdometry;
+  return idl::PositionFrame::kUnknown;
+}
 
 void DroneBridge::apply_estop(Clock::time_point now) {
   const bool up = state_ == idl::LinkState::kConnected;
@@ -260,6 +274,7 @@ void DroneBridge::publish_telemetry(const CrazyflieTelemetry& t) {
     s.flight_mode = idl::FlightMode::kLanded;
   }
   last_mode_ = s.flight_mode;
+  s.position_frame = frame_;
   out_.state(s);
 }
 

@@ -15,7 +15,7 @@ types:
   cf21: {hold_after_s: 0.2}
 drones:
   - {id: 1, uri: "radio://0/80/2M/E7E7E7E701", type: cf21, pose: [1.0, -2.0, 90]}
-  - {id: 2, uri: "udp://localhost:19851", setpoint_hz: 25}
+  - {id: 2, uri: "udp://localhost:19851", setpoint_hz: 25, positioning: world}
 )",
                                              "test.yaml");
   ASSERT_EQ(c.drones.size(), 2u);
@@ -30,8 +30,10 @@ drones:
   EXPECT_DOUBLE_EQ(a.y_m, -2.0);
   EXPECT_DOUBLE_EQ(a.yaw_deg, 90);
   const DroneEntry& b = c.drones[1];
-  EXPECT_EQ(b.uri, "udp://127.0.0.1:19851");       // canonical form
-  EXPECT_DOUBLE_EQ(b.settings.setpoint_hz, 25);    // the drone's own
+  EXPECT_EQ(b.uri, "udp://127.0.0.1:19851");     // canonical form
+  EXPECT_DOUBLE_EQ(b.settings.setpoint_hz, 25);  // the drone's own
+  EXPECT_EQ(b.settings.positioning, "world");
+  EXPECT_EQ(a.settings.positioning, "auto");       // the default: from the decks
   EXPECT_DOUBLE_EQ(b.settings.hold_after_s, 0.3);  // built-in default
 }
 
@@ -52,6 +54,8 @@ TEST(BridgeConfig, ErrorsNameTheFileTheEntryAndTheKey) {
       {"drones: [{id: 1, uri: 'udp://127.0.0.1:1', hold_after_s: 0.6}]",
        "drones[0].hold_after_s: must be between 0 and 0.45"},
       {"drones: [{id: 1, uri: 'udp://127.0.0.1:1', speed: 3}]", "drones[0].speed: unknown key"},
+      {"drones: [{id: 1, uri: 'udp://127.0.0.1:1', positioning: gps}]",
+       "drones[0].positioning: expected auto, world or odometry (got 'gps')"},
       {"defaults: {hold_after_s: 0.4, land_after_s: 0.2}\ndrones: [{id: 1, uri: "
        "'udp://127.0.0.1:1'}]",
        "land_after_s must be longer than hold_after_s"},

@@ -56,11 +56,25 @@ constexpr TocEntry kLogEntries[] = {
     {7, "tofpilot", "bodyVy"},
 };
 
-enum ParamId : std::uint16_t { kEnHighLevel, kStreamTof, kLowVoltage, kRevision, kEstimator };
+enum ParamId : std::uint16_t {
+  kEnHighLevel,
+  kStreamTof,
+  kLowVoltage,
+  kRevision,
+  kEstimator,
+  kDeckFlow2,
+  kDeckLighthouse4
+};
 constexpr TocEntry kParamEntries[] = {
-    {0x08, "commander", "enHighLevel"}, {0x08, "tofpilot", "streamTof"},
-    {0x06, "pm", "lowVoltage"},         {0x40 | 0x0A, "firmware", "revision0"},  // read-only
+    {0x08, "commander", "enHighLevel"},
+    {0x08, "tofpilot", "streamTof"},
+    {0x06, "pm", "lowVoltage"},
+    {0x40 | 0x0A, "firmware", "revision0"},  // read-only
     {0x08, "stabilizer", "estimator"},
+    // Deck presence (read-only, crazyflie_names.md): the flow deck always; the Lighthouse deck
+    // when the simulated drone has absolute positioning (its state is in the world frame).
+    {0x40 | 0x08, "deck", "bcFlow2"},
+    {0x40 | 0x08, "deck", "bcLighthouse4"},
 };
 
 // CRC-32 (IEEE) over every entry's type, group and name: any change gives another TOC id.
@@ -107,7 +121,7 @@ EmulatedCrazyflie::EmulatedCrazyflie(std::uint16_t drone_id, EmulatedCrazyflieCo
       config_(std::move(config)),
       log_toc_(make_toc(CrtpPort::kLog, kLogEntries)),
       param_toc_(make_toc(CrtpPort::kParam, kParamEntries)) {
-  params_ = {1.0, config_.stream_tof ? 1.0 : 0.0, 3.2, 0x7051, 2.0};
+  params_ = {1.0, config_.stream_tof ? 1.0 : 0.0, 3.2, 0x7051, 2.0, 1.0, 0.0};
   state_.drone_id = drone_id;
 }
 
@@ -130,7 +144,12 @@ std::size_t EmulatedCrazyflie::ops_in_use() const noexcept {
 std::optional<double> EmulatedCrazyflie::param(std::string_view full_name) const {
   const protocol::TocItem* i = param_toc_.find(full_name);
   if (i == nullptr) return std::nullopt;
-  return params_[i->id];
+  return param_value(i->id);
+}
+
+double EmulatedCrazyflie::param_value(std::uint16_t id) const noexcept {
+  if (id == kDeckLighthouse4) return state_.position_frame == idl::PositionFrame::kWorld ? 1 : 0;
+  return params_[id];
 }
 
 idl::Command EmulatedCrazyflie::command(idl::CommandMode mode, std::uint64_t now_ns) const {
@@ -354,7 +373,7 @@ void EmulatedCrazyflie::on_param(const CrtpPacket& p) {
   }
   CrtpPacket r = reply(CrtpPort::kParam, 1, {p.payload[0], p.payload[1], 0});
   r.size = static_cast<std::uint8_t>(
-      r.size + protocol::write_param_value(params_[id], type,
+      r.size + protocol::write_param_value(param_value(id), type,
                                            std::span<std::uint8_t>(r.payload).subspan(r.size)));
   send(r);
 }

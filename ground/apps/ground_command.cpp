@@ -75,6 +75,7 @@ nlohmann::ordered_json view_json(const StationView& v) {
     if (d.state) {
       o["mode"] = std::string(idl::to_string(d.state->flight_mode));
       o["position_m"] = d.state->position_m;
+      o["position_frame"] = std::string(idl::to_string(d.state->position_frame));
       o["speed_mps"] = speed_of(*d.state);
       o["yaw_deg"] = d.state->yaw_deg;
       o["battery_v"] = d.state->battery_v;
@@ -94,6 +95,7 @@ nlohmann::ordered_json view_json(const StationView& v) {
                    {"depth", traffic_json(d.depth)},
                    {"command", traffic_json(d.command_traffic)},
                    {"decision", traffic_json(d.decision_traffic)}};
+    o["state_publishers"] = d.state_publishers;
     o["link"] = std::string(to_string(d.health));
     if (d.link) {
       o["link_status"] = {{"kind", std::string(idl::to_string(d.link->link_kind))},

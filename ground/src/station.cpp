@@ -231,6 +231,9 @@ StationView GroundStation::view() const {
                          " (simulator gone?)");
     }
   }
+  // A swarm: more than one drone up. Positions in it are comparable only in the shared frame.
+  int drones_up = 0;
+  for (const auto& [id, r] : m.drones) drones_up += r.state && is_up(r.state->flight_mode) ? 1 : 0;
   for (const auto& [id, r] : m.drones) {
     DroneView d;
     d.drone_id = id;
@@ -271,6 +274,12 @@ StationView GroundStation::view() const {
     }
     if (r.state) {
       if (r.state->flight_mode == idl::FlightMode::kCrashed) d.alerts.push_back("crashed");
+      if (drones_up > 1 && is_up(r.state->flight_mode) &&
+          r.state->position_frame != idl::PositionFrame::kWorld) {
+        d.alerts.push_back("flies in a swarm without a shared position frame (" +
+                           std::string(idl::to_string(r.state->position_frame)) +
+                           "): nothing keeps it apart from the others but its sensor");
+      }
       if (r.state->flight_mode == idl::FlightMode::kStopped) {
         d.alerts.push_back("emergency stop latched (tofpilot ground reset to clear it)");
       }

@@ -192,6 +192,30 @@ TEST_P(GroundOverDds, ASilentSimulatorClockIsReported) {
       eventually([&] { return has_alert(station_->view().alerts, "simulation finished at 5.0"); }));
 }
 
+// Regression (issue 14): a swarm flying on positions that cannot be compared (flow-deck
+// odometry) is an alert, per drone; in the shared world frame it is not.
+TEST_P(GroundOverDds, ASwarmWithoutASharedPositionFrameIsAnAlert) {
+  const auto publish = [&](idl::PositionFrame frame) {
+    for (int k = 0; k < 5; ++k) {
+      for (std::uint16_t id = 1; id <= 2; ++id) {
+        idl::DroneState s = state(id, FlightMode::kFlying);
+        s.position_frame = frame;
+        states_->write(s);
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+  };
+  const auto blind = [&](std::uint16_t id) {
+    const StationView v = station_->view();
+    const DroneView* d = find(v, id);
+    return d != nullptr && has_alert(d->alerts, "without a shared position frame");
+  };
+  publish(idl::PositionFrame::kOdometry);
+  ASSERT_TRUE(eventually([&] { return blind(1) && blind(2); }, 5s));
+  publish(idl::PositionFrame::kWorld);
+  EXPECT_TRUE(eventually([&] { return !blind(1) && !blind(2); }, 5s));
+}
+
 TEST_P(GroundOverDds, EmergencyStopReachesEveryDroneAndIsConfirmedByItsState) {
   fly_drones(5);
   ASSERT_TRUE(station_->wait_for_drones({1, 2, 3, 4, 5}, 10s));
@@ -250,7 +274,8 @@ TEST_P(GroundOverDds, ASpoofedStateCannotSkipOrFakeTheEmergencyStop) {
   ASSERT_TRUE(station_->wait_for_command_reader(10s));
   ASSERT_TRUE(eventually(
       [&] {
-        const DroneView* d = find(station_->view(), 1);
+        const StationView v = station_->view();
+        const DroneView* d = find(v, 1);
         return d != nullptr && d->state_publishers == 2;
       },
       5s))

@@ -24,6 +24,9 @@ std::string_view to_string(BatteryState v) noexcept {
   return name_of(v, std::array<std::string_view, 5>{"on_battery", "charging", "charged",
                                                     "low_power", "shutdown"});
 }
+std::string_view to_string(PositionFrame v) noexcept {
+  return name_of(v, std::array<std::string_view, 3>{"unknown", "odometry", "world"});
+}
 std::string_view to_string(CommandMode v) noexcept {
   return name_of(v, std::array<std::string_view, 6>{"idle", "take_off", "velocity", "land",
                                                     "emergency_stop", "reset_estop"});

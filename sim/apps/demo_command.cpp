@@ -48,6 +48,7 @@ struct DemoArgs {
   bool no_monitor = false;
   std::string positioning = "world";
   std::string swarm_guard = "on";
+  bool json = false;  // the summary as JSON lines on stdout, everything else on stderr
 };
 
 std::string num(double v) { return host::shortest(v); }
@@ -66,13 +67,25 @@ struct DemoPlan {
   double rate = 0.0;
   bool lockstep = true;
   double flight_s = 0.0;
+  std::string positioning;  ///< "flow" or "absolute", as flown
   std::vector<std::string> avoid_args, sim_args, monitor_args;
 };
+
+/// How the drones know where they are: a swarm needs one shared frame, or nothing but the
+/// sensor keeps its drones apart (each flow-deck estimate drifts in a frame of its own). For
+/// more than one drone the world's flow deck becomes absolute positioning; an explicit
+/// `--positioning flow` with a swarm is refused (check_demo_args).
+std::string positioning_of(const DemoArgs& a, const World& world) {
+  if (a.positioning != "world") return a.positioning;
+  if (world.run.absolute_positioning || a.drones > 1) return "absolute";
+  return "flow";
+}
 
 DemoPlan plan_demo(const DemoArgs& a, const World& world) {
   DemoPlan p;
   p.world_name = world.name;
   p.out = a.out;
+  p.positioning = positioning_of(a, world);
   p.plot = p.out + "/" + std::filesystem::path(a.world).stem().string() + ".svg";
   p.rate = a.realtime ? 1.0 : a.rate;
   p.lockstep = p.rate <= 0.0;
@@ -99,11 +112,12 @@ DemoPlan plan_demo(const DemoArgs& a, const World& world) {
                 "--duration",    num(p.flight_s),
                 "--dds",         a.dds,
                 "--plot",        p.plot,
-                "--positioning", a.positioning};
+                "--positioning", positioning_of(a, world)};
   // A demo is one flight: a paced serve would otherwise go on serving after the landing.
   if (!p.lockstep)
     p.sim_args.insert(p.sim_args.end(), {"--rate", num(p.rate), "--end-when-landed"});
   p.sim_args.insert(p.sim_args.end(), dds.begin(), dds.end());
+  if (a.json) p.sim_args.emplace_back("--json");
   const bool tty = isatty(STDOUT_FILENO) != 0;
   p.monitor_args = {"ground", "monitor", "--dds", a.dds, "--interval", tty ? "0.5" : "10"};
   p.monitor_args.insert(p.monitor_args.end(), dds.begin(), dds.end());
@@ -116,6 +130,13 @@ bool check_demo_args(const DemoArgs& a, World* world) {
     *world = load_world(a.world);
   } catch (const WorldError& e) {
     std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+  if (a.drones > 1 && a.positioning == "flow") {
+    std::cerr << "error: --positioning flow with " << a.drones
+              << " drones: on the flow deck every drone's position drifts in a frame of its own, "
+                 "so nothing keeps the swarm apart; use --positioning absolute (a shared frame, "
+                 "as Lighthouse, UWB or motion capture give), or --drones 1\n";
     return false;
   }
   if (a.drones > static_cast<int>(world->spawns.size())) {
@@ -133,13 +154,18 @@ bool check_demo_args(const DemoArgs& a, World* world) {
 }
 
 void print_banner(const DemoArgs& a, const DemoPlan& p) {
-  std::cout
+  (a.json ? std::cerr : std::cout)
       << "tofpilot demo: world " << p.world_name << ", " << a.drones << " drone(s), "
       << (p.lockstep ? std::string("lockstep (as fast as the participants answer)")
                      : num(p.rate) + "x real time")
       << ", flight time " << num(p.flight_s) << " s; DDS " << a.dds
       << (a.avoid_dds.empty() || a.avoid_dds == a.dds ? "" : " (avoid on " + a.avoid_dds + ")")
       << ", domain " << a.domain << ", loopback only\n"
+      << "  positioning: " << p.positioning
+      << (p.positioning == "absolute" && a.positioning == "world" && a.drones > 1
+              ? " (a swarm needs a shared frame; the world flies the flow deck alone)"
+              : "")
+      << "\n"
       << "  processes: tofpilot sim serve | tofpilot avoid | tofpilot ground monitor; logs in "
       << p.out << "/\n"
       << std::flush;
@@ -213,26 +239,31 @@ int run_demo(const DemoArgs& a) {
   const bool all_clean = stop_participants(children);
 
   const std::string& out = plan.out;
-  std::cout << "\n" << host::read_file(out + "/summary.txt");
+  if (a.json) {
+    std::cout << host::read_file(out + "/summary.txt") << std::flush;
+  } else {
+    std::cout << "\n" << host::read_file(out + "/summary.txt");
+  }
+  std::ostream& tail = a.json ? std::cerr : std::cout;
   bool ok = true;
   for (const auto& c : children) {
     const bool fine = c.process.exited_cleanly();
     ok = ok && fine;
     if (!fine) {
-      std::cout << "! " << c.name << ": " << c.process.exit_text() << " (log: " << out << "/"
-                << c.name << ".log)\n";
+      tail << "! " << c.name << ": " << c.process.exit_text() << " (log: " << out << "/" << c.name
+           << ".log)\n";
     }
   }
-  if (!all_clean) std::cout << "! a participant did not stop within its grace time: killed\n";
-  if (std::filesystem::exists(plan.plot)) std::cout << "plot: " << plan.plot << "\n";
-  std::cout << "logs: " << out << "/sim.log, " << out << "/avoid.log"
-            << (a.no_monitor ? "" : ", " + out + "/ground.log") << "\n";
+  if (!all_clean) tail << "! a participant did not stop within its grace time: killed\n";
+  if (std::filesystem::exists(plan.plot)) tail << "plot: " << plan.plot << "\n";
+  tail << "logs: " << out << "/sim.log, " << out << "/avoid.log"
+       << (a.no_monitor ? "" : ", " + out + "/ground.log") << "\n";
   if (stop_signal != 0) {
-    std::cout << "stopped by " << (stop_signal == SIGINT ? "Ctrl-C" : "SIGTERM")
-              << "; every participant shut down\n";
+    tail << "stopped by " << (stop_signal == SIGINT ? "Ctrl-C" : "SIGTERM")
+         << "; every participant shut down\n";
     return host::exit_code_for_signal(stop_signal);
   }
-  if (early_exit) std::cout << "! a participant ended before the flight did\n";
+  if (early_exit) tail << "! a participant ended before the flight did\n";
   return ok && !early_exit ? 0 : host::kExitRuntime;
 }
 
@@ -270,13 +301,18 @@ void add_demo_command(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_flag("--no-monitor", a->no_monitor, "Do not start the ground monitor");
   cmd->add_option("--positioning", a->positioning,
-                  "flow (flow deck), absolute (Lighthouse-like) or world (the world's)")
+                  "flow (flow deck), absolute (Lighthouse-like) or world (the world's; absolute "
+                  "for more than one drone: a swarm needs a shared frame, and flow is refused "
+                  "with more than one drone)")
       ->check(CLI::IsMember({"flow", "absolute", "world"}))
       ->capture_default_str();
   cmd->add_option("--swarm-guard", a->swarm_guard,
                   "on: drones keep apart using each other's states; off: the paper policy alone")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  cmd->add_flag("--json", a->json,
+                "The simulator's summary as one JSON object per drone on stdout (keys: `sim run "
+                "--json`); the banner and the rest go to stderr");
   cmd->callback([a, exit_code] { *exit_code = run_demo(*a); });
 }
 

@@ -341,6 +341,7 @@ void DroneModel::fill_common(idl::DroneState* out, Vec2 position, Vec2 velocity)
 
 void DroneModel::fill_truth(idl::DroneState* out) const noexcept {
   fill_common(out, {truth_.position.x, truth_.position.y}, truth_.velocity_mps);
+  out->position_frame = idl::PositionFrame::kWorld;
 }
 
 void DroneModel::fill_state(idl::DroneState* out) noexcept {
@@ -353,6 +354,9 @@ void DroneModel::fill_state(idl::DroneState* out) noexcept {
                     truth_.position.y + p_.absolute_position_sigma_m * rng_.normal()};
   }
   fill_common(out, reported, v_est);
+  // Flow deck: dead reckoning from the spawn, drifting its own way for every drone.
+  out->position_frame =
+      p_.absolute_positioning ? idl::PositionFrame::kWorld : idl::PositionFrame::kOdometry;
 }
 
 }  // namespace tofpilot::sim

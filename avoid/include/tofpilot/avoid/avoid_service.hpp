@@ -18,9 +18,11 @@
 namespace tofpilot::avoid {
 
 /// Keeping drones apart, on top of the paper policy (which sees another drone only when it
-/// is close, ahead and big enough in a zone). Uses every drone's reported position, so it needs
-/// positions in one shared frame (an absolute positioning system); with flow-deck-only
-/// positions it acts on drifted estimates.
+/// is close, ahead and big enough in a zone). Uses every drone's reported position where it can
+/// be compared: in the shared world frame (DroneState.position_frame: an absolute positioning
+/// system, or the simulator's world) it keeps swarms apart; odometry (flow deck: from a known
+/// start, then drifting) is used as a best effort only; an unknown frame never. A drone flying
+/// in a swarm with anything but world positions is warned about and counted (blind_frames).
 struct SwarmGuardConfig {
   bool enabled = true;
   float stop_distance_m = 0.6f;       ///< centre to centre: no forward speed toward a drone closer
@@ -103,6 +105,9 @@ class AvoidService {
     std::uint64_t standby_episodes = 0;  ///< times this service stood by for another one
     std::uint64_t takeovers = 0;         ///< times it took over from a silent one
     std::uint64_t guard_frames = 0;      ///< frames whose setpoint the swarm guard changed
+    /// Frames decided in a swarm whose positions the guard could not compare (not all in the
+    /// shared world frame): nothing but the sensor kept this drone apart from the others.
+    std::uint64_t blind_frames = 0;
   };
   [[nodiscard]] const DroneStats* stats(std::uint16_t drone_id) const noexcept;
   [[nodiscard]] const AvoidServiceConfig& config() const noexcept { return config_; }
@@ -131,6 +136,7 @@ class AvoidService {
     bool standby = false;               // another avoidance participant commands this drone
     std::uint64_t foreign_last_ns = 0;  // drone clock of its last command
     bool foreign_reported = false;
+    bool blind_reported = false;          // the "swarm without a shared frame" warning was given
     std::uint64_t conflict_since_ns = 0;  // drone clock of the first contact
     DroneStats stats;
   };
@@ -141,7 +147,12 @@ class AvoidService {
     float x_m = 0.0f;
     float y_m = 0.0f;
     float yaw_deg = 0.0f;
+    idl::PositionFrame frame = idl::PositionFrame::kUnknown;
+    bool up = false;  // flying, taking off or landing
   };
+  /// In a swarm (another drone up) without positions it can compare: its own or another up
+  /// drone's position is not in the shared world frame.
+  [[nodiscard]] bool flies_blind(std::uint16_t id) const;
   std::map<std::uint16_t, Neighbour> neighbours_;
   void decide(const idl::DepthFrame& frame, AvoidOutput* out);
   void on_depth_active(Drone& d, const idl::DepthFrame& frame, AvoidOutput* out);

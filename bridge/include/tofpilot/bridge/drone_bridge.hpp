@@ -36,6 +36,11 @@ struct DroneSettings {
   double takeoff_duration_s = 2.0;
   double land_duration_s = 2.5;
   std::uint16_t state_period_ms = 20;  ///< log blocks: 50 Hz DroneState
+  /// Which frame the drone's position is in (DroneState.position_frame): "auto" from its decks
+  /// at connect (Lighthouse or Loco deck: world; flow deck alone: odometry; else unknown),
+  /// "world" when something the decks do not show gives a shared frame (motion capture
+  /// feeding the estimator), "odometry" to say so outright.
+  std::string positioning = "auto";
 };
 
 struct DroneEntry {
@@ -88,6 +93,8 @@ class DroneBridge {
   void apply_commands(Clock::time_point now);
   /// The emergency stop: sent at once, latched, resent while the drone still says it flies.
   void apply_estop(Clock::time_point now);
+  /// The frame the drone's position is in, from the config or its decks (at connect).
+  idl::PositionFrame judge_frame();
   void stream(Clock::time_point now);
   void publish_telemetry(const CrazyflieTelemetry& t);
   void publish_frame(const protocol::TofFrameData& f);
@@ -122,7 +129,8 @@ class DroneBridge {
   bool estop_latched_ = false;
   bool refusal_reported_ = false;
   Clock::time_point next_estop_{};
-  idl::FlightMode last_mode_ = idl::FlightMode::kLanded;  // as the drone last reported it
+  idl::FlightMode last_mode_ = idl::FlightMode::kLanded;     // as the drone last reported it
+  idl::PositionFrame frame_ = idl::PositionFrame::kUnknown;  // judged at connect
   Clock::time_point last_command_{};
   idl::Command setpoint_{};
   float hold_z_m_ = 0.0f;

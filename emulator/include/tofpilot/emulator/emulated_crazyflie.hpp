@@ -79,6 +79,7 @@ class EmulatedCrazyflie {
   void on_toc(const protocol::CrtpPacket& p, const protocol::Toc& toc, bool is_log);
   void on_log_control(const protocol::CrtpPacket& p);
   void on_param(const protocol::CrtpPacket& p);
+  [[nodiscard]] double param_value(std::uint16_t id) const noexcept;
   void on_setpoint(const protocol::CrtpPacket& p, std::uint64_t now_ns,
                    std::vector<idl::Command>* commands);
   void on_high_level(const protocol::CrtpPacket& p, std::uint64_t now_ns,

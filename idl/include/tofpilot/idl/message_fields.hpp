@@ -28,7 +28,8 @@
   FIELD(float, roll_deg)                                \
   FIELD(float, pitch_deg)                               \
   FIELD(float, yaw_deg)                                 \
-  FIELD(float, battery_v)
+  FIELD(float, battery_v)                               \
+  ENUM(PositionFrame, position_frame)
 
 #define TOFPILOT_COMMAND_FIELDS(FIELD, ENUM, ARRAY) \
   FIELD(std::uint16_t, drone_id)                    \

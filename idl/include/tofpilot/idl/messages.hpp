@@ -22,6 +22,15 @@ enum class FlightMode : std::uint8_t {
   /// explicit reset from the ground (CommandMode::kResetEmergencyStop) makes it fly again.
   kStopped = 5
 };
+/// Which frame DroneState.position_m is in: what says whether two drones' positions can be
+/// compared (the swarm guard keeps drones apart only in a shared frame).
+enum class PositionFrame : std::uint8_t {
+  kUnknown = 0,   ///< not said (a publisher that predates the field, a drone of unknown decks)
+  kOdometry = 1,  ///< the drone's own estimate from where it started (flow deck): it drifts,
+                  ///< and another drone's odometry is a different frame
+  kWorld = 2,     ///< one frame shared by every drone: Lighthouse, UWB, motion capture, or the
+                  ///< simulator's world
+};
 enum class BatteryState : std::uint8_t {
   kOnBattery = 0,
   kCharging = 1,
@@ -75,6 +84,10 @@ constexpr std::uint8_t enum_count<FlightMode>() noexcept {
   return 6;
 }
 template <>
+constexpr std::uint8_t enum_count<PositionFrame>() noexcept {
+  return 3;
+}
+template <>
 constexpr std::uint8_t enum_count<BatteryState>() noexcept {
   return 5;
 }
@@ -103,6 +116,7 @@ constexpr std::uint8_t enum_count<LinkState>() noexcept {
 std::string_view to_string(Sensor v) noexcept;
 std::string_view to_string(FlightMode v) noexcept;
 std::string_view to_string(BatteryState v) noexcept;
+std::string_view to_string(PositionFrame v) noexcept;
 std::string_view to_string(CommandMode v) noexcept;
 std::string_view to_string(DecisionBranch v) noexcept;
 std::string_view to_string(LinkKind v) noexcept;
