@@ -265,6 +265,9 @@ class CycRawReader final : public RawReaderBackend, public CycReaderEndpoint {
       ddsi_serdata_unref(sd);
       out->source_timestamp_ns =
           info.source_timestamp > 0 ? static_cast<std::uint64_t>(info.source_timestamp) : 0;
+      std::uint8_t bytes[16] = {};
+      std::memcpy(bytes, &info.publication_handle, sizeof info.publication_handle);
+      out->writer = writer_id_of(bytes);
       return true;
     }
   }

@@ -395,6 +395,7 @@ class FastRawReader final : public RawReaderBackend, public FastReaderEndpoint {
       if (!info.valid_data) continue;
       out->payload = std::move(data.bytes);
       out->source_timestamp_ns = to_ns(info.source_timestamp);
+      out->writer = writer_id_of(info.publication_handle.value);
       return true;
     }
     return false;

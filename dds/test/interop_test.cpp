@@ -183,8 +183,11 @@ class InteropTest : public ::testing::TestWithParam<testing::VendorPair> {
       }
       ASSERT_EQ(got.size(), sent.size());
       for (const auto& [id, m] : sent) {
-        EXPECT_EQ(got[id].payload, idl::cdr::encoded(m))
-            << "drone " << id << ": wire bytes differ from the codec";
+        const auto want = idl::cdr::encoded(m);
+        EXPECT_EQ(got[id].payload, want)
+            << "drone " << id << ": wire bytes differ from the codec (" << got[id].payload.size()
+            << " bytes on the wire, " << want.size() << " from the codec; options "
+            << int(got[id].payload[2]) << "," << int(got[id].payload[3]) << ")";
         EXPECT_GE(got[id].source_timestamp_ns + 1'000'000'000ULL, before) << "source stamp";
         EXPECT_GE(got[id].reception_timestamp_ns + 1'000'000ULL, got[id].source_timestamp_ns);
       }

@@ -55,6 +55,10 @@ struct ChannelStats {
   std::uint64_t first = UINT64_MAX;
   std::uint64_t last = 0;
   std::map<std::uint16_t, std::vector<std::uint64_t>> times;  // per drone
+  /// Gaps in the writers' sequence numbers, per drone, in file order: samples that never
+  /// reached the recorder (not for commands, whose senders number their own way).
+  std::uint64_t missed = 0;
+  std::map<std::uint16_t, std::uint32_t> last_seq;  // per drone
 };
 
 struct FileStats {
@@ -76,7 +80,17 @@ FileStats collect(const mcap::File& f) {
     out.last = std::max(out.last, m.log_time_ns);
     const auto& kind = kinds.at(m.channel_id);
     if (kind && !idl::cdr::check(*kind, m.data).ok()) ++s.bad;
-    s.times[idl::cdr::peek_drone_id(m.data).value_or(0xFFFF)].push_back(m.log_time_ns);
+    const std::uint16_t drone = idl::cdr::peek_drone_id(m.data).value_or(0xFFFF);
+    s.times[drone].push_back(m.log_time_ns);
+    if (kind && *kind != idl::MessageKind::kCommand) {
+      if (const auto seq = idl::cdr::peek_sequence(*kind, m.data)) {
+        const auto [it, first] = s.last_seq.try_emplace(drone, *seq);
+        if (!first) {
+          if (*seq > it->second + 1) s.missed += *seq - it->second - 1;
+          it->second = *seq;  // going back: a restarted writer
+        }
+      }
+    }
   }
   return out;
 }
@@ -123,6 +137,7 @@ nlohmann::ordered_json channels_json(const mcap::File& f, FileStats& stats) {
     c["rate_hz"] = span > 0 ? static_cast<double>(s.count - 1) / span : 0.0;
     c["max_gap_s"] = max_gap;
     c["gaps"] = gaps;
+    c["missed"] = s.missed;
     c["malformed"] = s.bad;
     c["qos"] = std::string(idl::to_string(replay_qos(ch)));
     channels.push_back(c);
@@ -178,16 +193,17 @@ void print_text(const std::string& input, const mcap::File& f, const FileStats& 
     for (const auto& [k, v] : meta) std::cout << " " << k << "=" << v;
     std::cout << "\n";
   }
-  std::printf("\n%-18s %-34s %8s %7s %9s %10s %5s %s\n", "topic", "type", "count", "drones",
-              "rate Hz", "max gap s", "gaps", "qos");
+  std::printf("\n%-18s %-34s %8s %7s %9s %10s %5s %7s %s\n", "topic", "type", "count", "drones",
+              "rate Hz", "max gap s", "gaps", "missed", "qos");
   for (const auto& c : channels) {
     const auto malformed = c["malformed"].get<std::uint64_t>();
-    std::printf("%-18s %-34s %8llu %7llu %9.2f %10.3f %5llu %s%s\n",
+    std::printf("%-18s %-34s %8llu %7llu %9.2f %10.3f %5llu %7llu %s%s\n",
                 c["topic"].get<std::string>().c_str(), c["type"].get<std::string>().c_str(),
                 static_cast<unsigned long long>(c["count"].get<std::uint64_t>()),
                 static_cast<unsigned long long>(c["drones"].get<std::uint64_t>()),
                 c["rate_hz"].get<double>(), c["max_gap_s"].get<double>(),
                 static_cast<unsigned long long>(c["gaps"].get<std::uint64_t>()),
+                static_cast<unsigned long long>(c["missed"].get<std::uint64_t>()),
                 c["qos"].get<std::string>().c_str(),
                 malformed > 0 ? ("  " + std::to_string(malformed) + " malformed").c_str() : "");
   }

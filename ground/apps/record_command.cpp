@@ -109,12 +109,17 @@ int run_record(const RecordArgs& a) {
   std::uint64_t received = 0;
   std::uint64_t written = 0;
   std::uint64_t filtered = 0;
+  std::uint64_t missed = 0;
   nlohmann::ordered_json topics = nlohmann::ordered_json::object();
   for (const auto& [topic, c] : recorder->counts()) {
     received += c.received;
     written += c.written;
     filtered += c.filtered;
-    topics[topic] = {{"received", c.received}, {"filtered", c.filtered}, {"written", c.written}};
+    missed += c.missed;
+    topics[topic] = {{"received", c.received},
+                     {"filtered", c.filtered},
+                     {"written", c.written},
+                     {"missed", c.missed}};
   }
   const std::uint64_t lost = received - filtered - written;
   if (a.json) {
@@ -125,6 +130,7 @@ int run_record(const RecordArgs& a) {
     j["chunks"] = st.chunks;
     j["bytes"] = st.bytes_written;
     j["lost"] = lost;
+    j["missed"] = missed;
     j["cpu_pct"] = wall > 0 ? 100.0 * cpu / wall : 0.0;
     j["topics"] = topics;
     std::cout << j.dump() << "\n";
@@ -133,11 +139,12 @@ int run_record(const RecordArgs& a) {
       if (c.received == 0) continue;
       std::cout << topic << ": " << c.written << " written"
                 << (c.filtered > 0 ? ", " + std::to_string(c.filtered) + " other drones" : "")
-                << "\n";
+                << (c.missed > 0 ? ", " + std::to_string(c.missed) + " never arrived" : "") << "\n";
     }
     std::cout << "recorded " << st.messages << " messages in " << fixed(wall, 1) << " s into "
               << a.output << ": " << fixed(static_cast<double>(st.bytes_written) / 1e6, 2)
-              << " MB, " << st.chunks << " chunks, " << lost << " lost\n";
+              << " MB, " << st.chunks << " chunks, " << lost << " lost here, " << missed
+              << " never arrived (sequence gaps)\n";
   }
   return lost == 0 ? 0 : kExitRuntime;
 }

@@ -110,6 +110,10 @@ struct Recorder::Impl {
     std::atomic<std::uint64_t> received{0};
     std::atomic<std::uint64_t> filtered{0};
     std::atomic<std::uint64_t> written{0};
+    std::atomic<std::uint64_t> missed{0};
+    // The last sequence number per writer and drone (the reader's thread only).
+    std::map<std::pair<dds::WriterId, std::uint16_t>, std::uint32_t> last_seq;
+    bool counts_gaps = false;
   };
 
   RecorderOptions options;
@@ -127,8 +131,21 @@ struct Recorder::Impl {
   mutable std::mutex stats_mutex;
   mcap::WriterStats stats;
 
+  /// A sequence gap of this sample's writer and drone: samples that never arrived.
+  static void count_gap(Topic* t, const dds::SerializedSample& s) {
+    const auto seq = idl::cdr::peek_sequence(t->info.kind, s.payload);
+    const auto drone = idl::cdr::peek_drone_id(s.payload);
+    if (!seq || !drone || s.writer == 0) return;
+    const auto [it, first] = t->last_seq.try_emplace({s.writer, *drone}, *seq);
+    if (first) return;
+    if (*seq > it->second + 1)
+      t->missed.fetch_add(*seq - it->second - 1, std::memory_order_relaxed);
+    it->second = *seq;  // (going back: a restarted writer starts again from there)
+  }
+
   void on_sample(Topic* t, dds::SerializedSample&& s) {
     t->received.fetch_add(1, std::memory_order_relaxed);
+    if (t->counts_gaps) count_gap(t, s);
     if (!options.drones.empty()) {
       const auto id = idl::cdr::peek_drone_id(s.payload);
       if (!id || options.drones.count(*id) == 0) {
@@ -204,6 +221,8 @@ Recorder::Recorder(RecorderOptions options) : impl_(std::make_unique<Impl>()) {
   for (const idl::TopicInfo& info : selected) {
     auto t = std::make_unique<Impl::Topic>();
     t->info = info;
+    t->counts_gaps = info.kind != idl::MessageKind::kCommand &&
+                     info.kind != idl::MessageKind::kAvoidanceDecision;
     t->channel = channels.channel(info);
     m.by_channel[t->channel] = t.get();
     m.topics.push_back(std::move(t));
@@ -252,7 +271,8 @@ void Recorder::stop() {
 std::map<std::string, TopicCounts> Recorder::counts() const {
   std::map<std::string, TopicCounts> out;
   for (const auto& t : impl_->topics) {
-    out[std::string(t->info.name)] = {t->received.load(), t->filtered.load(), t->written.load()};
+    out[std::string(t->info.name)] = {t->received.load(), t->filtered.load(), t->written.load(),
+                                      t->missed.load()};
   }
   return out;
 }

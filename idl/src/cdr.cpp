@@ -161,6 +161,34 @@ std::optional<std::uint16_t> peek_drone_id(std::span<const std::uint8_t> payload
   }
 TOFPILOT_MESSAGES(TOFPILOT_CDR_DEFINE)
 
+namespace {
+
+template <typename Msg>
+std::optional<std::uint32_t> own_seq(const Msg& m) {
+  if constexpr (requires { m.seq; }) {
+    return m.seq;
+  } else {
+    return std::nullopt;  // a decision's frame_seq is its frame's, not the writer's own count
+  }
+}
+
+}  // namespace
+
+std::optional<std::uint32_t> peek_sequence(MessageKind kind,
+                                           std::span<const std::uint8_t> payload) {
+  switch (kind) {
+#define TOFPILOT_CDR_SEQ(Name, snake, FIELDS)           \
+  case MessageKind::k##Name: {                          \
+    Name m{};                                           \
+    if (!decode(payload, &m).ok()) return std::nullopt; \
+    return own_seq(m);                                  \
+  }
+    TOFPILOT_MESSAGES(TOFPILOT_CDR_SEQ)
+#undef TOFPILOT_CDR_SEQ
+  }
+  return std::nullopt;
+}
+
 Outcome<DecodeError> check(MessageKind kind, std::span<const std::uint8_t> payload) {
   switch (kind) {
 #define TOFPILOT_CDR_CHECK(Name, snake, FIELDS) \

@@ -112,6 +112,7 @@ struct SerializedSample {
   std::vector<std::uint8_t> payload;
   std::uint64_t source_timestamp_ns = 0;     ///< the writer's stamp (its CLOCK_REALTIME); 0 = none
   std::uint64_t reception_timestamp_ns = 0;  ///< CLOCK_REALTIME when this process took it
+  WriterId writer = 0;                       ///< who wrote it (readers; 0 = unknown)
 };
 
 /// Raw (serialized) endpoints: record and replay without decoding. They match typed endpoints

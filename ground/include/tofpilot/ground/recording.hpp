@@ -69,6 +69,11 @@ struct TopicCounts {
   std::uint64_t received = 0;  ///< samples the readers delivered
   std::uint64_t filtered = 0;  ///< not one of the selected drones
   std::uint64_t written = 0;   ///< stored in the file
+  /// Samples the writers sent that never reached the recorder: gaps in each writer's sequence
+  /// numbers, per drone (a sequence that goes back is a restarted writer, not a loss). Not
+  /// counted for tofpilot/command and tofpilot/estop, whose senders number their commands
+  /// each their own way, nor for tofpilot/decision (its frame_seq is the frame's).
+  std::uint64_t missed = 0;
 };
 
 /// A recording or replay that cannot be done as asked: an unknown topic name (listing the

@@ -60,6 +60,12 @@ template <typename Msg>
 [[nodiscard]] std::optional<std::uint16_t> peek_drone_id(
     std::span<const std::uint8_t> payload) noexcept;
 
+/// The writer's own sequence number of a payload of that kind (`seq`; nullopt for a decision,
+/// whose frame_seq is its frame's, and for a payload that does not decode). Gaps in it, per writer
+/// and drone, are samples lost on the way (the recorder counts them).
+[[nodiscard]] std::optional<std::uint32_t> peek_sequence(MessageKind kind,
+                                                         std::span<const std::uint8_t> payload);
+
 /// Decodes a payload of the given kind to check that it is well-formed.
 [[nodiscard]] Outcome<DecodeError> check(MessageKind kind, std::span<const std::uint8_t> payload);
 

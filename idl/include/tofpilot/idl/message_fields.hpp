@@ -20,6 +20,7 @@
   FIELD(std::uint16_t, drone_id)                        \
   ENUM(FlightMode, flight_mode)                         \
   ENUM(BatteryState, battery_state)                     \
+  ENUM(PositionFrame, position_frame)                   \
   FIELD(std::uint32_t, seq)                             \
   FIELD(std::uint64_t, stamp_ns)                        \
   ARRAY(float, position_m, 3)                           \
@@ -28,8 +29,7 @@
   FIELD(float, roll_deg)                                \
   FIELD(float, pitch_deg)                               \
   FIELD(float, yaw_deg)                                 \
-  FIELD(float, battery_v)                               \
-  ENUM(PositionFrame, position_frame)
+  FIELD(float, battery_v)
 
 #define TOFPILOT_COMMAND_FIELDS(FIELD, ENUM, ARRAY) \
   FIELD(std::uint16_t, drone_id)                    \
