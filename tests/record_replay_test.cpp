@@ -12,6 +12,7 @@
 #include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -271,6 +272,52 @@ TEST_F(RecordReplay, ReplayKeepsTheTimingScaledByRateAndHonoursItsWindows) {
   EXPECT_EQ(loop->exit_code(), 0) << log("loop.log");
   EXPECT_NE(log("loop.log").find("loops)"), std::string::npos) << log("loop.log");
   reader->on_sample(nullptr);
+}
+
+// Regression (issue 14): the recorder said "0 lost" while states never reached it. Samples
+// that never arrive are counted from the writers' sequence gaps, per writer and drone, by
+// `record` and by `inspect`; a second writer for the same drone, and a writer that starts
+// again from 1, are not losses.
+TEST_F(RecordReplay, SamplesThatNeverArriveAreCountedFromSequenceGaps) {
+  auto rec = start({"record", "-o", path("gaps.mcap").string(), "--topics", "tofpilot/state",
+                    "--json"},
+                   "gaps.log");
+  wait_recording(rec.get(), "gaps.log");
+  auto a = dds::Participant::create({dds::Vendor::kFastDds, 0, dds::NetworkScope::kLocalhost, "a"});
+  auto b = dds::Participant::create({dds::Vendor::kCyclone, 0, dds::NetworkScope::kLocalhost, "b"});
+  auto wa = a->create_writer<idl::DroneState>();
+  auto wb = b->create_writer<idl::DroneState>();
+  ASSERT_TRUE(eventually([&] { return wa->status().matched >= 1 && wb->status().matched >= 1; }));
+  std::this_thread::sleep_for(1s);  // the recorder's side of discovery (one announcement)
+  const auto send = [](dds::Writer<idl::DroneState>& w, std::uint16_t drone, std::uint32_t seq) {
+    idl::DroneState s{};
+    s.drone_id = drone;
+    s.seq = seq;
+    ASSERT_TRUE(w.write(s));
+    ASSERT_TRUE(w.wait_for_acknowledgments(2s));  // keep-last 1: one at a time
+  };
+  // Writer a, drone 1: 1..10 without 4, 7 and 8 (3 missed); drone 2: 5, 6 (none).
+  for (std::uint32_t seq : {1u, 2u, 3u, 5u, 6u, 9u, 10u}) send(*wa, 1, seq);
+  for (std::uint32_t seq : {5u, 6u}) send(*wa, 2, seq);
+  // Writer b, drone 1 too (its own count: 1, 2, 4 -> 1 missed), then it restarts at 1.
+  for (std::uint32_t seq : {1u, 2u, 4u, 1u, 2u}) send(*wb, 1, seq);
+  stop(rec.get());
+  const std::string out = log("gaps.log");
+  const auto summary = nlohmann::json::parse(out.substr(out.rfind("{\"file\"")));
+  EXPECT_EQ(summary["topics"]["tofpilot/state"]["missed"], 4) << out;
+  EXPECT_EQ(summary["missed"], 4) << out;
+  EXPECT_EQ(summary["lost"], 0) << out;
+  // inspect has no writer identities; the writers sent one after the other, so per drone in
+  // file order the same gaps show: a's 1,2,3,5,6,9,10 (3), b's 1,2,4 (1), its restart 1,2.
+  const auto i = run("inspect " + path("gaps.mcap").string() + " --json");
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  const auto j = nlohmann::json::parse(i.out);
+  ASSERT_EQ(j["channels"].size(), 1u) << i.out;
+  EXPECT_EQ(j["channels"][0]["missed"], 4) << i.out;
+  wb.reset();
+  wa.reset();
+  b.reset();
+  a.reset();
 }
 
 TEST_F(RecordReplay, AKilledRecorderLeavesEverythingButItsLastChunk) {
