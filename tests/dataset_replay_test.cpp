@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -184,6 +185,37 @@ TEST(DatasetIntoAvoid, EveryRecordReproducesItsGoldenFile) {
   }
   EXPECT_EQ(records, 42U);
   EXPECT_EQ(frames, 22605U);  // every frame of the dataset (docs/dataset.md)
+}
+
+// Regression (issue 14): a failed import overwrote a good output with an empty file that
+// `inspect` called valid, and 1e300 in a state file became +inf in the recording with exit 0.
+// Now the output is written under another name and renamed only when complete, and a value
+// that does not fit the message is refused naming the file and line (exit 2).
+TEST(DatasetImport, AFailedImportLeavesTheGoodFileAndOutOfRangeValuesAreRefused) {
+  const testing::ScratchDir dir("dataset_import_bad");
+  const std::filesystem::path record = dir.path() / "O4";  // a scratch copy, edited below
+  std::filesystem::copy(kDataset / "Object" / "O4", record);
+  const auto out = dir.path() / "flight.mcap";
+  const auto good = testing::run_command(
+      kTofpilot, "import-dataset " + record.string() + " -o " + out.string(), dir.path());
+  ASSERT_EQ(good.exit_code, 0) << good.err;
+  const std::string before = testing::slurp(out);
+  // Line 3 of the state file gets x = 1e300 (fits a double, not the message's float).
+  const auto state = record / "state_Crazyflie_group00.csv";
+  std::string text = testing::slurp(state);
+  const std::size_t line3 = text.find('\n', text.find('\n') + 1) + 1;
+  const std::size_t comma = text.find(',', line3);
+  text.replace(comma + 1, text.find(',', comma + 1) - comma - 1, "1e300");
+  std::ofstream(state, std::ios::trunc) << text;
+  const auto bad = testing::run_command(
+      kTofpilot, "import-dataset " + record.string() + " -o " + out.string(), dir.path());
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("state_Crazyflie_group00.csv:3"), std::string::npos) << bad.err;
+  EXPECT_EQ(testing::slurp(out), before) << "the good file was touched";
+  EXPECT_FALSE(std::filesystem::exists(out.string() + ".partial"));
+  const auto inspected =
+      testing::run_command(kTofpilot, "inspect " + out.string() + " --json", dir.path());
+  EXPECT_EQ(inspected.exit_code, 0) << inspected.err;
 }
 
 }  // namespace

@@ -279,9 +279,9 @@ TEST_F(RecordReplay, ReplayKeepsTheTimingScaledByRateAndHonoursItsWindows) {
 // `record` and by `inspect`; a second writer for the same drone, and a writer that starts
 // again from 1, are not losses.
 TEST_F(RecordReplay, SamplesThatNeverArriveAreCountedFromSequenceGaps) {
-  auto rec = start({"record", "-o", path("gaps.mcap").string(), "--topics", "tofpilot/state",
-                    "--json"},
-                   "gaps.log");
+  auto rec =
+      start({"record", "-o", path("gaps.mcap").string(), "--topics", "tofpilot/state", "--json"},
+            "gaps.log");
   wait_recording(rec.get(), "gaps.log");
   auto a = dds::Participant::create({dds::Vendor::kFastDds, 0, dds::NetworkScope::kLocalhost, "a"});
   auto b = dds::Participant::create({dds::Vendor::kCyclone, 0, dds::NetworkScope::kLocalhost, "b"});

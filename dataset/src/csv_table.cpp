@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 namespace tofpilot::dataset {
 
@@ -40,6 +41,11 @@ double CsvTable::number(std::size_t line, const std::vector<std::string>& row,
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v)) {
     fail(line, "column '" + header[col] + "': '" + s + "' is not a finite number");
+  }
+  // Everything of the dataset ends up in a 32-bit float, where 1e300 would be +inf.
+  if (std::abs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
+    fail(line, "column '" + header[col] + "': '" + s +
+                   "' is out of range (a 32-bit float holds up to 3.4e38)");
   }
   return v;
 }

@@ -10,6 +10,7 @@
 
 #include "tofpilot/dataset/csv_table.hpp"
 #include "tofpilot/dataset/tof_csv.hpp"
+#include "tofpilot/dds/participant.hpp"
 #include "tofpilot/ground/recording.hpp"
 #include "tofpilot/idl/cdr.hpp"
 #include "tofpilot/idl/messages.hpp"
@@ -312,13 +313,69 @@ Record open_record(const std::filesystem::path& path) {
 
 }  // namespace
 
+namespace {
+
+/// Every message checked as the DDS layer would (floats finite, enums named, ...) before it is
+/// stored: 1e300 in a float column is +inf, and must not become a "valid" recording.
+void check_messages(const std::vector<Out>& out,
+                    const std::map<std::uint16_t, std::string>& topic_of) {
+  for (const Out& m : out) {
+    const auto kind = idl::find_topic(topic_of.at(m.channel))->kind;
+    std::string why;
+    switch (kind) {
+#define TOFPILOT_IMPORT_CHECK(Name, snake, FIELDS)           \
+  case idl::MessageKind::k##Name: {                          \
+    idl::Name msg{};                                         \
+    if (!idl::cdr::decode(m.payload, &msg).ok()) {           \
+      why = "does not decode";                               \
+    } else if (const auto v = dds::validate(msg); !v.ok()) { \
+      why = std::string(dds::to_string(v.error()));          \
+    }                                                        \
+    break;                                                   \
+  }
+      TOFPILOT_MESSAGES(TOFPILOT_IMPORT_CHECK)
+#undef TOFPILOT_IMPORT_CHECK
+    }
+    if (!why.empty()) {
+      throw DatasetError(topic_of.at(m.channel) + " at " +
+                         std::to_string(static_cast<double>(m.time_ns) * 1e-9) +
+                         " s of the record: the message would be invalid (" + why +
+                         "): a value in the record is out of range");
+    }
+  }
+}
+
+/// The import itself, into `path`.
+DatasetImportReport import_dataset_to(const DatasetImportOptions& o,
+                                      const std::filesystem::path& path);
+
+}  // namespace
+
 DatasetImportReport import_dataset(const DatasetImportOptions& o) {
+  // Written as <output>.partial and renamed only when complete: a failed import leaves a good
+  // file of the same name as it was, never an empty or cut one.
+  const std::filesystem::path partial = o.output.string() + ".partial";
+  try {
+    DatasetImportReport report = import_dataset_to(o, partial);
+    std::filesystem::rename(partial, o.output);
+    return report;
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(partial, ec);
+    throw;
+  }
+}
+
+namespace {
+
+DatasetImportReport import_dataset_to(const DatasetImportOptions& o,
+                                      const std::filesystem::path& path) {
   const Record rec = open_record(o.record);
   DatasetImportReport report;
   std::vector<Out> out;
   mcap::WriterOptions wo;
   wo.compression = o.compression;
-  mcap::Writer writer(o.output, wo);
+  mcap::Writer writer(path, wo);
   RecordingChannels channels(&writer);
   std::map<std::uint16_t, std::string> topic_of;  // channel id -> topic, for the counts
   const auto channel = [&](const char* topic) {
@@ -366,6 +423,7 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
   // In time order (stable: frames with equal stamps keep their file order).
   std::stable_sort(out.begin(), out.end(),
                    [](const Out& a, const Out& b) { return a.time_ns < b.time_ns; });
+  check_messages(out, topic_of);
   std::uint32_t sequence = 0;
   for (const Out& m : out) {
     writer.write(m.channel, sequence++, m.time_ns, m.time_ns, m.payload);
@@ -376,5 +434,7 @@ DatasetImportReport import_dataset(const DatasetImportOptions& o) {
       out.empty() ? 0.0 : static_cast<double>(out.back().time_ns - out.front().time_ns) * 1e-9;
   return report;
 }
+
+}  // namespace
 
 }  // namespace tofpilot::ground::cli

@@ -50,7 +50,10 @@ int run_import(const ImportArgs& a) {
   DatasetImportReport r;
   try {
     r = import_dataset(o);
-  } catch (const std::exception& e) {
+  } catch (const dataset::DatasetError& e) {  // the record's fault: bad input
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {  // reading or writing failed
     std::cerr << "error: " << e.what() << "\n";
     return kExitRuntime;
   }

@@ -34,7 +34,8 @@ struct CsvTable {
   [[noreturn]] void fail(std::size_t line, const std::string& what) const;
   /// The index of column `col`. @throws DatasetError if the header has none.
   [[nodiscard]] std::size_t column(const std::string& col) const;
-  /// Field `col` of `row` (at `line`) as a finite number. @throws DatasetError otherwise.
+  /// Field `col` of `row` (at `line`) as a finite number that fits a 32-bit float (where
+  /// every dataset value goes). @throws DatasetError otherwise.
   [[nodiscard]] double number(std::size_t line, const std::vector<std::string>& row,
                               std::size_t col) const;
 };
