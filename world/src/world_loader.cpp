@@ -104,11 +104,16 @@ constexpr double kSpawnClearanceM = 0.10;
 constexpr double kSpawnHeadroomM = 0.1;
 // Two drones closer than this would touch at take-off (Crazyflie: 92 mm motor to motor).
 constexpr double kMinSpawnSpacingM = 0.25;
-// Bounds the pairwise spawn checks; far more drones than any run flies.
-constexpr std::size_t kMaxSpawns = 10000;
-constexpr std::size_t kMaxObstacles = 100000;
+// Bounds on what a world may hold, so that loading one is bounded in time and memory
+// (docs/world-format.md#limits, measured there): the spawn checks are pairwise and against
+// every vertex, a polygon's self-intersection check is quadratic in its vertices, and the YAML
+// parser takes about 100 bytes of memory per byte of file.
+constexpr std::size_t kMaxSpawns = 1000;  // as many drones as `--drones` allows
+constexpr std::size_t kMaxObstacles = 10000;
 constexpr std::size_t kMaxPeople = 1000;
-constexpr std::uintmax_t kMaxFileBytes = 16u << 20;  // 16 MiB
+constexpr std::size_t kMaxPolygonVertices = 2000;
+constexpr std::size_t kMaxWorldVertices = 100000;   // every obstacle and region outline together
+constexpr std::uintmax_t kMaxFileBytes = 2u << 20;  // 2 MiB
 constexpr double kMinAreaM2 = 1e-9;
 
 constexpr std::string_view kTopKeys[] = {
@@ -431,6 +436,15 @@ class Parser {
   std::vector<Vec2> polygon(const Field& f) const {
     const std::vector<Field> items = list_of(f);
     if (!f.node.IsSequence()) fail(f, "expected a list of [x, y] vertices, got nothing");
+    if (items.size() > kMaxPolygonVertices + 1) {
+      fail(f, "has " + std::to_string(items.size() - 1) + " vertices; a polygon has at most " +
+                  std::to_string(kMaxPolygonVertices));
+    }
+    vertices_ += items.empty() ? 0 : items.size() - 1;  // the closing vertex repeats the first
+    if (vertices_ > kMaxWorldVertices) {
+      fail(f, "the world's polygons have more than " + std::to_string(kMaxWorldVertices) +
+                  " vertices in all");
+    }
     std::vector<Vec2> pts;
     pts.reserve(items.size());
     for (const Field& item : items) pts.push_back(vec2(item));
@@ -784,6 +798,7 @@ class Parser {
 
   std::string source_;
   std::vector<SpawnOrigin> spawn_origins_;  // parallel to World::spawns
+  mutable std::size_t vertices_ = 0;        // in every polygon so far (kMaxWorldVertices)
 };
 
 }  // namespace

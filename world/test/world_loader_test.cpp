@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -476,6 +478,68 @@ TEST(WorldRefusal, HugeCoordinate) {
                           "  - position: [0, 0]",
                       }),
                       4, "obstacles[0].box.center[0]", "must be within +-100000"));
+}
+
+// Regression (issue 14): polygon checking is quadratic and had no vertex limit (200,000
+// vertices were still loading after 30 s), and 100,000 obstacles took 770 MB. Every bound is
+// checked before the quadratic work, and names where it was crossed.
+std::string circle_polygon(int vertices, double cx, double cy, double r) {
+  std::string s = "[";
+  for (int k = 0; k <= vertices; ++k) {
+    const double a = 2.0 * 3.141592653589793 * (k % vertices) / vertices;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s[%.6f, %.6f]", k ? ", " : "", cx + r * std::cos(a),
+                  cy + r * std::sin(a));
+    s += buf;
+  }
+  return s + "]";
+}
+
+TEST(WorldRefusal, APolygonOfTooManyVerticesIsRefusedBeforeItIsChecked) {
+  EXPECT_NO_THROW((void)parse_world(
+      yaml({"format: tofpilot-world/1", "name: t",
+            "obstacles:", "  - polygon: " + circle_polygon(2000, 5, 5, 3), "    z: [0, 1]",
+            "    material: brown", "spawns:", "  - position: [0, 0]"}),
+      kFile));
+  EXPECT_TRUE(refused(yaml({"format: tofpilot-world/1", "name: t", "obstacles:",
+                            "  - polygon: " + circle_polygon(2001, 5, 5, 3), "    z: [0, 1]",
+                            "    material: brown", "spawns:", "  - position: [0, 0]"}),
+                      4, "obstacles[0].polygon", "has 2001 vertices; a polygon has at most 2000"));
+  // 20,000 vertices in one polygon: refused before the quadratic check (200,000 took more
+  // than 30 s before; this many about 1 s).
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(refused(yaml({"format: tofpilot-world/1", "name: t", "obstacles:",
+                            "  - polygon: " + circle_polygon(20000, 5, 5, 300), "    z: [0, 1]",
+                            "    material: brown", "spawns:", "  - position: [0, 0]"}),
+                      4, "obstacles[0].polygon", "a polygon has at most 2000"));
+  RecordProperty("refusal_ms_20k_vertices",
+                 std::to_string(std::chrono::duration<double, std::milli>(
+                                    std::chrono::steady_clock::now() - start)
+                                    .count()));
+}
+
+TEST(WorldRefusal, TooManyVerticesInAllAndTooManyObstacles) {
+  std::vector<std::string> lines = {"format: tofpilot-world/1", "name: t", "obstacles:"};
+  for (int i = 0; i < 51; ++i) {  // 51 x 2,000 = 102,000 > 100,000
+    lines.push_back("  - polygon: " +
+                    circle_polygon(2000, 10.0 + 7.0 * (i % 10), 10.0 + 7.0 * (i / 10), 3));
+    lines.push_back("    z: [0, 1]");
+    lines.push_back("    material: brown");
+  }
+  lines.push_back("spawns:");
+  lines.push_back("  - position: [0, 0]");
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  EXPECT_TRUE(
+      refused(text, 4 + 3 * 50, "obstacles[50].polygon", "more than 100000 vertices in all"));
+  std::string many = "format: tofpilot-world/1\nname: t\nobstacles:\n";
+  for (int i = 0; i < 10001; ++i) {
+    many += "  - {box: {center: [" + std::to_string(5 + (i % 100) * 0.3) + ", " +
+            std::to_string(5 + (i / 100) * 0.3) +
+            "], size: [0.1, 0.1]}, z: [0, 1], material: brown}\n";
+  }
+  many += "spawns:\n  - position: [0, 0]\n";
+  EXPECT_TRUE(refused(many, 4, "obstacles", "more than 10000 obstacles"));
 }
 
 TEST(WorldLoader, GridExpandsRowMajorXFastest) {
