@@ -72,9 +72,11 @@ class AvoidOverDds : public ::testing::TestWithParam<VendorPair> {
     commands_ = peer_->create_reader<idl::Command>();
     decisions_ = peer_->create_reader<idl::AvoidanceDecision>();
     spinner_ = std::thread([this] { avoid_->run(stop_); });
+    // The ground's writer: our own command reader, and avoid's, which has a participant of
+    // its own (discovered apart from the one that reads the frames).
     ASSERT_TRUE(eventually([&] {
       return states_->status().matched >= 1 && frames_->status().matched >= 1 &&
-             ground_->status().matched >= 1 && commands_->status().matched >= 1 &&
+             ground_->status().matched >= 2 && commands_->status().matched >= 1 &&
              decisions_->status().matched >= 1;
     })) << "no match";
   }

@@ -257,15 +257,26 @@ TEST_F(FaultTest, EmergencyStopLatchesUntilTheGroundResetsIt) {
   const auto tool = [&](const std::string& mode) {
     testing::ChildProcess pub(
         kTofpilot,
+        // A reset as a tool (source 3, allowed past topic pub's own check): the drone ignores it.
         {"topic", "pub", mode == "reset_estop" ? "tofpilot/estop" : "tofpilot/command",
-         "{mode: " + mode + ", z_m: 0.5}", "--drone", "1", "-t", "5", "-r", "20", "--wait-matching",
-         "5"},
+         "{mode: " + mode + ", z_m: 0.5, source_id: 3}", "--as-ground", "--drone", "1", "-t", "5",
+         "-r", "20", "--wait-matching", "5"},
         scratch_.path() / "tool.log", "/dev/null");
     ASSERT_TRUE(pub.wait_for_exit(10s));
     EXPECT_EQ(pub.exit_code(), 0) << pub.log();
   };
   tool("reset_estop");
   tool("take_off");
+  // A tool cannot claim to be the ground by accident: source 0 needs --as-ground.
+  {
+    testing::ChildProcess pub(
+        kTofpilot,
+        {"topic", "pub", "tofpilot/estop", "{mode: reset_estop, source_id: 0}", "--drone", "1",
+         "-1", "--wait-matching", "1"},
+        scratch_.path() / "tool0.log", "/dev/null");
+    ASSERT_TRUE(pub.wait_for_exit(10s));
+    EXPECT_EQ(pub.exit_code(), 2) << pub.log();
+  }
   std::this_thread::sleep_for(1s);  // whatever those would do has happened by now (2x time)
   {
     const auto v = station_->view();

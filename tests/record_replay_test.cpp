@@ -301,11 +301,13 @@ TEST_F(RecordReplay, SamplesThatNeverArriveAreCountedFromSequenceGaps) {
   for (std::uint32_t seq : {5u, 6u}) send(*wa, 2, seq);
   // Writer b, drone 1 too (its own count: 1, 2, 4 -> 1 missed), then it restarts at 1.
   for (std::uint32_t seq : {1u, 2u, 4u, 1u, 2u}) send(*wb, 1, seq);
+  // Writer a, drone 3, across the 2^32 wrap: ..., 0xFFFFFFFF, 0, 3 -> 1 and 2 missed.
+  for (std::uint32_t seq : {0xFFFFFFFEu, 0xFFFFFFFFu, 0u, 3u}) send(*wa, 3, seq);
   stop(rec.get());
   const std::string out = log("gaps.log");
   const auto summary = nlohmann::json::parse(out.substr(out.rfind("{\"file\"")));
-  EXPECT_EQ(summary["topics"]["tofpilot/state"]["missed"], 4) << out;
-  EXPECT_EQ(summary["missed"], 4) << out;
+  EXPECT_EQ(summary["topics"]["tofpilot/state"]["missed"], 6) << out;
+  EXPECT_EQ(summary["missed"], 6) << out;
   EXPECT_EQ(summary["lost"], 0) << out;
   // inspect has no writer identities; the writers sent one after the other, so per drone in
   // file order the same gaps show: a's 1,2,3,5,6,9,10 (3), b's 1,2,4 (1), its restart 1,2.
@@ -313,7 +315,7 @@ TEST_F(RecordReplay, SamplesThatNeverArriveAreCountedFromSequenceGaps) {
   ASSERT_EQ(i.exit_code, 0) << i.err;
   const auto j = nlohmann::json::parse(i.out);
   ASSERT_EQ(j["channels"].size(), 1u) << i.out;
-  EXPECT_EQ(j["channels"][0]["missed"], 4) << i.out;
+  EXPECT_EQ(j["channels"][0]["missed"], 6) << i.out;
   wb.reset();
   wa.reset();
   b.reset();

@@ -114,6 +114,8 @@ std::uint64_t route_commands(const BridgeArgs& a, dds::Reader<idl::Command>& com
     in.clear();
     commands.take(&in);
     for (const idl::Command& c : in) {
+      // A reset only from tofpilot/estop (a delayed copy here would clear a newer stop).
+      if (c.mode == idl::CommandMode::kResetEmergencyStop) continue;
       const auto it = bridges.find(c.drone_id);
       if (it == bridges.end()) {
         ++for_others;

@@ -48,14 +48,19 @@ DroneBridge::DroneBridge(DroneEntry entry, std::unique_ptr<Link> link, TocCache*
       out_(std::move(outputs)) {}
 
 void DroneBridge::on_command(const idl::Command& command) {
-  if (command.mode == idl::CommandMode::kEmergencyStop) {
-    estop_requested_ = true;
+  if (command.mode == idl::CommandMode::kEmergencyStop ||
+      (command.mode == idl::CommandMode::kResetEmergencyStop &&
+       command.source_id == idl::command_source::kGround)) {
+    // In arrival order, so that a reset never overtakes a newer stop; bounded, and a full
+    // queue drops its oldest entry, never the stop just received.
+    std::lock_guard<std::mutex> lock(estop_mutex_);
+    if (estop_queue_.empty() || estop_queue_.back() != command.mode) {
+      estop_queue_.push_back(command.mode);
+    }
+    if (estop_queue_.size() > 8) estop_queue_.pop_front();
     return;
   }
-  if (command.mode == idl::CommandMode::kResetEmergencyStop) {
-    if (command.source_id == idl::command_source::kGround) reset_requested_ = true;
-    return;
-  }
+  if (command.mode == idl::CommandMode::kResetEmergencyStop) return;  // not the ground's
   std::lock_guard<std::mutex> lock(mutex_);
   if (inbox_.size() >= 64) inbox_.pop_front();  // a stuck drone thread must not grow this
   inbox_.push_back(command);
@@ -119,29 +124,40 @@ idl::PositionFrame DroneBridge::judge_frame() {
 
 void DroneBridge::apply_estop(Clock::time_point now) {
   const bool up = state_ == idl::LinkState::kConnected;
-  if (estop_requested_.exchange(false)) {
-    if (!estop_latched_) event("emergency stop: latched until the ground resets it");
-    estop_latched_ = true;
-    refusal_reported_ = false;
-    grounded_ = true;
-    streaming_ = false;
-    holding_ = false;
-    next_estop_ = now;  // send now
+  std::deque<idl::CommandMode> requests;
+  {
+    std::lock_guard<std::mutex> lock(estop_mutex_);
+    requests.swap(estop_queue_);
+  }
+  for (const idl::CommandMode mode : requests) {
+    if (mode == idl::CommandMode::kEmergencyStop) {
+      if (!estop_latched_) event("emergency stop: latched until the ground resets it");
+      estop_latched_ = true;
+      refusal_reported_ = false;
+      grounded_ = true;
+      streaming_ = false;
+      holding_ = false;
+      next_estop_ = now;  // send now
+      continue;
+    }
+    if (!estop_latched_) continue;  // a reset with nothing to reset
+    // On the floor only, by the drone's own recent telemetry: not while it still falls.
+    const bool fresh = now - last_telemetry_ < std::chrono::milliseconds(500);
+    if (!fresh || is_up(last_mode_) || reported_z_m_ > 0.1f) {
+      event("emergency stop reset refused: the drone " +
+            (fresh ? "reports " + std::string(idl::to_string(last_mode_)) + " at " +
+                         fixed1(static_cast<double>(reported_z_m_)) + " m"
+                   : std::string("has sent no telemetry for 0.5 s")));
+      continue;
+    }
+    estop_latched_ = false;
+    event("emergency stop reset by the ground (a Crazyflie stays locked until rebooted)");
   }
   if (estop_latched_ && up && now >= next_estop_ && (is_up(last_mode_) || next_estop_ == now)) {
     // Three times: on UDP nothing repeats a lost packet for us; again every 100 ms for as
     // long as the drone's own telemetry says it is still up.
     for (int i = 0; i < 3; ++i) client_.emergency_stop();
     next_estop_ = now + std::chrono::milliseconds(100);
-  }
-  if (reset_requested_.exchange(false) && estop_latched_) {
-    if (is_up(last_mode_)) {
-      event("emergency stop reset refused: the drone still reports " +
-            std::string(idl::to_string(last_mode_)));
-    } else {
-      estop_latched_ = false;
-      event("emergency stop reset by the ground (a Crazyflie stays locked until rebooted)");
-    }
   }
 }
 
@@ -274,6 +290,7 @@ void DroneBridge::publish_telemetry(const CrazyflieTelemetry& t) {
     s.flight_mode = idl::FlightMode::kLanded;
   }
   last_mode_ = s.flight_mode;
+  reported_z_m_ = s.position_m[2];
   s.position_frame = frame_;
   out_.state(s);
 }

@@ -65,6 +65,25 @@ std::string joined(const std::vector<std::string>& args) {
   return s;
 }
 
+/// The CLI11 error `args` give on a fresh tree ("ValidationError", "RequiredError", ...), or ""
+/// if they parse. (A subcommand with required arguments must fail on the bad value itself, not
+/// on what is missing.)
+std::string parse_error(const std::vector<std::string>& args) {
+  CLI::App app;
+  int exit_code = kNotRun;
+  tofpilot::cli::build_app(app, &exit_code);
+  std::vector<std::string> argv_text{"tofpilot"};
+  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<const char*> argv;
+  for (const auto& a : argv_text) argv.push_back(a.c_str());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) {
+    return e.get_name();
+  }
+  return "";
+}
+
 /// Parses `args` on a fresh tree: the exit status run() gives, and whether a command ran.
 int parse_status(const std::vector<std::string>& args, bool* command_ran) {
   CLI::App app;
@@ -130,6 +149,9 @@ TEST(NumericOptions, EveryNumericOptionRefusesNonFiniteAndMalformedValues) {
       const int status = parse_status(args, &ran);
       EXPECT_EQ(status, tofpilot::host::kExitUsage) << joined(args);
       EXPECT_FALSE(ran) << joined(args) << " ran the command";
+      const std::string error = parse_error(args);
+      EXPECT_TRUE(error == "ValidationError" || error == "ConversionError")
+          << joined(args) << ": refused for another reason (" << error << ")";
       ++checked;
     }
   }

@@ -209,6 +209,7 @@ struct PubOptions {
   double rate_hz = 1.0;
   bool once = false;
   std::optional<std::size_t> times;  ///< unset: until Ctrl-C
+  bool as_ground = false;
   double wait_matching_s = 2.0;
 };
 
@@ -225,6 +226,16 @@ int run_pub(const PubOptions& o) {
       return host::kExitUsage;
     }
     if (o.drone) msg.drone_id = *o.drone;
+    if constexpr (std::is_same_v<Msg, idl::Command>) {
+      // Nothing authenticates source_id (DDS Security does): a tool says it plays the ground.
+      if (!o.as_ground && (msg.source_id == idl::command_source::kGround ||
+                           msg.mode == idl::CommandMode::kResetEmergencyStop)) {
+        std::cerr << "tofpilot topic pub: source_id 0 and reset_estop are the ground station's; "
+                     "pass --as-ground to publish as it (tofpilot ground reset does it on "
+                     "purpose)\n";
+        return host::kExitUsage;
+      }
+    }
     if (const auto v = validate(msg); !v.ok()) {
       std::cerr << "tofpilot topic pub: the " << t.type_name << " is invalid ("
                 << to_string(v.error()) << "); see docs/topics.md#validation\n";
@@ -331,6 +342,9 @@ void add_commands(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(0.001, 1e6))
       ->default_str("1");
   p->add_flag("-1,--once", pub->once, "Publish one sample and exit");
+  p->add_flag("--as-ground", pub->as_ground,
+              "Allow a command as the ground station (source_id 0, reset_estop): refused "
+              "without it, since nothing but DDS Security authenticates the source");
   p->add_option("-t,--times", pub->times,
                 "Publish this many samples and exit (default: until Ctrl-C)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1'000'000'000}));

@@ -19,12 +19,17 @@ EstopInbox::~EstopInbox() {
 }
 
 void EstopInbox::received(const idl::Command& c) {
-  if (c.mode != idl::CommandMode::kEmergencyStop &&
-      c.mode != idl::CommandMode::kResetEmergencyStop) {
+  // A stop from anyone; a reset only from the ground (source 0).
+  const bool stop = c.mode == idl::CommandMode::kEmergencyStop;
+  const bool reset = c.mode == idl::CommandMode::kResetEmergencyStop &&
+                     c.source_id == idl::command_source::kGround;
+  if (!stop && !reset) {
     const std::lock_guard<std::mutex> lock(mutex_);
     ++refused_;
     return;
   }
+  // forward_mutex_ keeps the order: what on_command() hands over first goes first.
+  const std::lock_guard<std::mutex> order(forward_mutex_);
   std::function<void(const idl::Command&)> forward;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -48,8 +53,18 @@ std::vector<idl::Command> EstopInbox::take() {
 }
 
 void EstopInbox::on_command(std::function<void(const idl::Command&)> f) {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  forward_ = std::move(f);
+  // What arrived before (a stop in the first moments) is handed over first, in order.
+  const std::lock_guard<std::mutex> order(forward_mutex_);
+  std::vector<idl::Command> earlier;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    forward_ = f;
+    for (auto& [id, q] : pending_) earlier.insert(earlier.end(), q.begin(), q.end());
+    pending_.clear();
+  }
+  if (f) {
+    for (const idl::Command& c : earlier) f(c);
+  }
 }
 
 std::uint64_t EstopInbox::refused() const {

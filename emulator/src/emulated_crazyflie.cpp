@@ -398,12 +398,16 @@ void EmulatedCrazyflie::on_setpoint(const CrtpPacket& p, std::uint64_t now_ns,
   }
   const std::uint8_t type = p.payload[0];
   if (locked_) return;
-  if (type == 0) {  // stop: motors off (a fall, if airborne)
+  if (type == 0) {  // stop: motors off (a fall, if airborne), not locked
     ++counters_.setpoints;
     crtp_priority_ = true;
     if (state_.flight_mode != idl::FlightMode::kLanded &&
-        state_.flight_mode != idl::FlightMode::kCrashed) {
+        state_.flight_mode != idl::FlightMode::kCrashed &&
+        state_.flight_mode != idl::FlightMode::kStopped) {
+      // The model's only motors-off is the emergency stop, which latches: released again
+      // once the drone is down (on_state), as the firmware's stop setpoint never locks.
       commands->push_back(command(idl::CommandMode::kEmergencyStop, now_ns));
+      release_after_fall_ = true;
     }
     return;
   }
@@ -463,8 +467,20 @@ void EmulatedCrazyflie::on_high_level(const CrtpPacket& p, std::uint64_t now_ns,
   send(reply(CrtpPort::kHighLevel, 0, {cmd, 0, 0, 0}));
 }
 
+void EmulatedCrazyflie::on_state(const idl::DroneState& state,
+                                 std::vector<idl::Command>* commands) {
+  state_ = state;
+  if (release_after_fall_ && commands != nullptr && !locked_ &&
+      state.flight_mode == idl::FlightMode::kStopped && state.position_m[2] < 0.02f &&
+      std::abs(state.velocity_mps[2]) < 0.01f) {
+    commands->push_back(command(idl::CommandMode::kResetEmergencyStop, state.stamp_ns));
+    release_after_fall_ = false;
+  }
+}
+
 void EmulatedCrazyflie::emergency_stop(std::uint64_t now_ns, std::vector<idl::Command>* commands) {
-  locked_ = true;  // latching: a reboot is needed
+  release_after_fall_ = false;  // an emergency stop locks for good
+  locked_ = true;               // latching: a reboot is needed
   commands->push_back(command(idl::CommandMode::kEmergencyStop, now_ns));
 }
 

@@ -207,6 +207,43 @@ struct CommandArgs {
   bool json = false;
 };
 
+/// Prints one line (or JSON object) per drone and the summary; 0 if every one is confirmed.
+int report_outcomes(const CommandArgs& a, const std::string& verb,
+                    const std::vector<CommandOutcome>& outcomes) {
+  int failed = 0;
+  double worst_ms = 0.0;
+  for (const CommandOutcome& o : outcomes) {
+    failed += o.confirmed() ? 0 : 1;
+    worst_ms = std::max(worst_ms, o.latency_ms);
+    if (a.json) {
+      std::cout << nlohmann::ordered_json{{"drone_id", o.drone_id},
+                                          {"command", verb},
+                                          {"confirmed", o.confirmed()},
+                                          {"latency_ms", o.latency_ms},
+                                          {"detail", o.detail},
+                                          {"result", to_string(o.result)},
+                                          {"flight_mode", o.flight_mode
+                                                              ? nlohmann::ordered_json(
+                                                                    idl::to_string(*o.flight_mode))
+                                                              : nlohmann::ordered_json(nullptr)}}
+                       .dump()
+                << "\n";
+    } else {
+      std::cout << "drone " << o.drone_id << ": " << verb << " "
+                << (o.confirmed() ? "confirmed" : "NOT confirmed") << ", " << o.detail;
+      if (o.confirmed() && o.latency_ms > 0.0)
+        std::cout << " after " << fixed(o.latency_ms, 1) << " ms";
+      std::cout << "\n";
+    }
+  }
+  if (!a.json) {
+    std::cout << verb << ": " << (outcomes.size() - static_cast<std::size_t>(failed)) << " of "
+              << outcomes.size() << " drone(s) confirmed, slowest " << fixed(worst_ms, 1)
+              << " ms\n";
+  }
+  return failed == 0 ? 0 : kExitRuntime;
+}
+
 std::string verb_of(idl::CommandMode mode) {
   switch (mode) {
     case idl::CommandMode::kTakeOff: return "takeoff";
@@ -233,8 +270,14 @@ int run_command(const CommandArgs& a, idl::CommandMode mode) {
     const auto wait = std::chrono::milliseconds(static_cast<long>(a.wait_s * 1000.0));
     std::set<std::uint16_t> wanted;
     if (!a.all) wanted.insert(static_cast<std::uint16_t>(a.drone));
+    // A stop for a named drone goes out at once (and again every 100 ms while unconfirmed),
+    // without waiting to hear the drone or to match its reader first.
+    if (always && !a.all) {
+      return report_outcomes(
+          a, verb, station.command({static_cast<std::uint16_t>(a.drone)}, mode, a.height_m, wait));
+    }
     // States are transient-local: every live drone's latest state arrives right after discovery.
-    if (!station.wait_for_drones(wanted, wait) && !(always && !a.all)) {
+    if (!station.wait_for_drones(wanted, wait)) {
       std::cerr << "error: ground " << verb << ": "
                 << (a.all ? std::string("no drone heard")
                           : "drone " + std::to_string(a.drone) + " not heard")
@@ -252,39 +295,7 @@ int run_command(const CommandArgs& a, idl::CommandMode mode) {
     }
     const std::vector<std::uint16_t> targets =
         a.all ? station.drones() : std::vector<std::uint16_t>{static_cast<std::uint16_t>(a.drone)};
-    const auto outcomes = station.command(targets, mode, a.height_m, wait);
-    int failed = 0;
-    double worst_ms = 0.0;
-    for (const CommandOutcome& o : outcomes) {
-      failed += o.confirmed() ? 0 : 1;
-      worst_ms = std::max(worst_ms, o.latency_ms);
-      if (a.json) {
-        std::cout << nlohmann::ordered_json{{"drone_id", o.drone_id},
-                                            {"command", verb},
-                                            {"confirmed", o.confirmed()},
-                                            {"latency_ms", o.latency_ms},
-                                            {"detail", o.detail},
-                                            {"result", to_string(o.result)},
-                                            {"flight_mode",
-                                             o.flight_mode ? nlohmann::ordered_json(
-                                                                 idl::to_string(*o.flight_mode))
-                                                           : nlohmann::ordered_json(nullptr)}}
-                         .dump()
-                  << "\n";
-      } else {
-        std::cout << "drone " << o.drone_id << ": " << verb << " "
-                  << (o.confirmed() ? "confirmed" : "NOT confirmed") << ", " << o.detail;
-        if (o.confirmed() && o.latency_ms > 0.0)
-          std::cout << " after " << fixed(o.latency_ms, 1) << " ms";
-        std::cout << "\n";
-      }
-    }
-    if (!a.json) {
-      std::cout << verb << ": " << (outcomes.size() - static_cast<std::size_t>(failed)) << " of "
-                << outcomes.size() << " drone(s) confirmed, slowest " << fixed(worst_ms, 1)
-                << " ms\n";
-    }
-    return failed == 0 ? 0 : kExitRuntime;
+    return report_outcomes(a, verb, station.command(targets, mode, a.height_m, wait));
   } catch (const dds::DdsError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitRuntime;

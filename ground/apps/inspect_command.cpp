@@ -56,7 +56,9 @@ struct ChannelStats {
   std::uint64_t last = 0;
   std::map<std::uint16_t, std::vector<std::uint64_t>> times;  // per drone
   /// Gaps in the writers' sequence numbers, per drone, in file order: samples that never
-  /// reached the recorder (not for commands, whose senders number their own way).
+  /// reached the recorder (not for commands, whose senders number their own way). The file
+  /// keeps no writer identities: two writers of one drone interleaved (a second simulator, a
+  /// spoofer) count as gaps here; `record` counts per writer and is exact.
   std::uint64_t missed = 0;
   std::map<std::uint16_t, std::uint32_t> last_seq;  // per drone
 };
@@ -86,8 +88,10 @@ FileStats collect(const mcap::File& f) {
       if (const auto seq = idl::cdr::peek_sequence(*kind, m.data)) {
         const auto [it, first] = s.last_seq.try_emplace(drone, *seq);
         if (!first) {
-          if (*seq > it->second + 1) s.missed += *seq - it->second - 1;
-          it->second = *seq;  // going back: a restarted writer
+          // Modular, across the 2^32 wrap; a step back is a restarted writer.
+          const std::uint32_t step = *seq - it->second;
+          if (step > 1 && step < 0x80000000u) s.missed += step - 1;
+          it->second = *seq;
         }
       }
     }

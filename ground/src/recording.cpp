@@ -138,9 +138,11 @@ struct Recorder::Impl {
     if (!seq || !drone || s.writer == 0) return;
     const auto [it, first] = t->last_seq.try_emplace({s.writer, *drone}, *seq);
     if (first) return;
-    if (*seq > it->second + 1)
-      t->missed.fetch_add(*seq - it->second - 1, std::memory_order_relaxed);
-    it->second = *seq;  // (going back: a restarted writer starts again from there)
+    // Modular: 0xFFFFFFF0 then 2 is 17 missed across the wrap; a step back (or a jump of more
+    // than 2^31) is a restarted writer, counted from there.
+    const std::uint32_t step = *seq - it->second;
+    if (step > 1 && step < 0x80000000u) t->missed.fetch_add(step - 1, std::memory_order_relaxed);
+    it->second = *seq;
   }
 
   void on_sample(Topic* t, dds::SerializedSample&& s) {

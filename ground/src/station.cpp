@@ -371,9 +371,16 @@ bool refuses(idl::CommandMode mode, idl::FlightMode now) {
   return mode == idl::CommandMode::kTakeOff && now == idl::FlightMode::kStopped;
 }
 
-/// The emergency stop and its reset are sent whatever the state says (a state can lie).
-bool always_sent(idl::CommandMode mode) {
+/// The emergency stop is sent whatever the state says (a state can lie).
+bool always_sent(idl::CommandMode mode) { return mode == idl::CommandMode::kEmergencyStop; }
+
+/// The stop and its reset travel on tofpilot/estop; the reset only there (a copy delayed on a
+/// flooded tofpilot/command must never arrive after a newer stop and clear it).
+bool on_estop_topic(idl::CommandMode mode) {
   return mode == idl::CommandMode::kEmergencyStop || mode == idl::CommandMode::kResetEmergencyStop;
+}
+bool on_command_topic(idl::CommandMode mode) {
+  return mode != idl::CommandMode::kResetEmergencyStop;
 }
 
 }  // namespace
@@ -388,43 +395,83 @@ std::string_view to_string(CommandResult r) noexcept {
   return "?";
 }
 
-/// What every publisher of one drone's state says, judged for one command.
+/// The publishers of one drone's state when a command was sent, and their seq then: each of
+/// them must speak again, and agree, before the command counts as confirmed.
+struct GroundStation::Snapshot {
+  std::map<dds::WriterId, std::uint32_t> seq;
+};
+
+/// What the publishers of one drone's state say, judged for one command.
 struct GroundStation::Verdict {
-  bool all_show = false;                            ///< every active publisher shows the effect
-  bool all_refuse = false;                          ///< every active publisher says it will not
-  bool all_newer = false;                           ///< every active publisher spoke after `since`
+  bool all_show = false;    ///< every publisher shows the effect
+  bool all_refuse = false;  ///< every publisher says it will not
+  bool all_new = false;     ///< every publisher of the snapshot has sent a new sample since
+  bool any_up = false;      ///< a publisher says taking off, flying or landing
   idl::FlightMode mode = idl::FlightMode::kLanded;  ///< the latest publisher's
   Clock::time_point heard{};                        ///< the last of those samples
   int publishers = 0;
   std::string disagreement;  ///< "" or what the publishers say, for people
 };
 
+GroundStation::Snapshot GroundStation::snapshot(std::uint16_t id) const {
+  // Caller holds the mutex. Every publisher heard within the lost window: one that has since
+  // gone quiet (a hung simulator) must not leave a spoofer the only one to be asked.
+  Snapshot s;
+  const auto it = impl_->drones.find(id);
+  if (it == impl_->drones.end()) return s;
+  const auto now = Clock::now();
+  for (const auto& [writer, w] : it->second.state_writers) {
+    if (since(w.heard, now) <= impl_->config.lost_after_s) s.seq[writer] = w.last.seq;
+  }
+  return s;
+}
+
 GroundStation::Verdict GroundStation::judge(std::uint16_t id, idl::CommandMode mode,
-                                            Clock::time_point since_time) const {
-  // Caller holds the mutex. Active: heard within the stale window.
+                                            const Snapshot* sent) const {
+  // Caller holds the mutex. Asked: the publishers of `sent` if any were heard then, else those
+  // heard within the stale window now (a drone that first spoke after the command).
   Verdict v;
   const auto it = impl_->drones.find(id);
   if (it == impl_->drones.end()) return v;
   const auto now = Clock::now();
-  bool show = true, refuse = true, newer = true;
+  const auto& writers = it->second.state_writers;
+  std::vector<std::pair<dds::WriterId, const Impl::StateWriter*>> asked;
+  if (sent != nullptr && !sent->seq.empty()) {
+    for (const auto& [writer, seq] : sent->seq) {
+      const auto w = writers.find(writer);
+      asked.emplace_back(writer, w == writers.end() ? nullptr : &w->second);
+    }
+  } else {
+    for (const auto& [writer, w] : writers) {
+      if (since(w.heard, now) <= impl_->config.stale_after_s) asked.emplace_back(writer, &w);
+    }
+  }
+  bool show = true, refuse = true, fresh = true;
   std::set<idl::FlightMode> modes;
-  for (const auto& [writer, w] : it->second.state_writers) {
-    if (since(w.heard, now) > impl_->config.stale_after_s) continue;
+  for (const auto& [writer, w] : asked) {
     ++v.publishers;
-    const idl::FlightMode fm = w.last.flight_mode;
+    if (w == nullptr) {  // forgotten since: it cannot agree
+      show = refuse = fresh = false;
+      continue;
+    }
+    const idl::FlightMode fm = w->last.flight_mode;
     modes.insert(fm);
     show = show && shows_effect(mode, fm);
     refuse = refuse && refuses(mode, fm);
-    newer = newer && w.heard > since_time;
-    if (w.heard >= v.heard) {
-      v.heard = w.heard;
+    v.any_up = v.any_up || is_up(fm) || fm == idl::FlightMode::kLanding;
+    if (sent != nullptr) {
+      const auto before = sent->seq.find(writer);
+      fresh = fresh && (before == sent->seq.end() || w->last.seq != before->second);
+    }
+    if (w->heard >= v.heard) {
+      v.heard = w->heard;
       v.mode = fm;
     }
   }
   if (v.publishers == 0) return v;
   v.all_show = show;
   v.all_refuse = refuse;
-  v.all_newer = newer;
+  v.all_new = fresh;
   if (modes.size() > 1) {
     v.disagreement = std::to_string(v.publishers) + " state publishers disagree:";
     for (const idl::FlightMode fm : modes) v.disagreement += " " + std::string(idl::to_string(fm));
@@ -436,19 +483,39 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
                                                    idl::CommandMode mode, float height_m,
                                                    std::chrono::milliseconds timeout) {
   Impl& m = *impl_;
+  const bool reset = mode == idl::CommandMode::kResetEmergencyStop;
   std::vector<CommandOutcome> out;
+  std::map<std::uint16_t, Snapshot> sent_to;
   {
     // A state already showing the effect (e.g. land on a landed drone) would confirm nothing:
-    // for those, say so instead of timing anything. Never for the stop and its reset.
+    // for those, say so instead of timing anything. Never for the stop. A reset only for a
+    // drone whose every publisher says stopped: sent to a flying one, it would wait there and
+    // clear the next stop.
     const std::lock_guard<std::mutex> lock(m.mutex);
     for (const std::uint16_t id : targets) {
       CommandOutcome o;
       o.drone_id = id;
-      const Verdict v = judge(id, mode, Clock::time_point{});
-      if (!always_sent(mode) && v.publishers > 0 && v.all_show) {
+      const Verdict v = judge(id, mode, nullptr);
+      sent_to[id] = snapshot(id);
+      if (!always_sent(mode) && !reset && v.publishers > 0 && v.all_show) {
         o.result = CommandResult::kAlready;
         o.flight_mode = v.mode;
         o.detail = "already " + std::string(idl::to_string(v.mode));
+      } else if (reset) {
+        bool all_stopped = v.publishers > 0;
+        const auto it = m.drones.find(id);
+        for (const auto& [writer, seq] : sent_to[id].seq) {
+          const auto& w = it->second.state_writers.at(writer);
+          all_stopped = all_stopped && w.last.flight_mode == idl::FlightMode::kStopped;
+        }
+        if (!all_stopped) {
+          o.result = CommandResult::kRefused;
+          o.flight_mode = v.publishers > 0 ? std::optional(v.mode) : std::nullopt;
+          o.detail = v.publishers == 0
+                         ? "not sent: no state of it heard"
+                         : "not sent: it is not stopped (" + std::string(idl::to_string(v.mode)) +
+                               ")" + (v.disagreement.empty() ? "" : "; " + v.disagreement);
+        }
       }
       out.push_back(o);
     }
@@ -465,8 +532,8 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
                                                 .count());
     c.z_m = height_m;
     // The stop and its reset on their own topic first: a flood of commands cannot delay it.
-    if (always_sent(mode)) m.estop_writer->write(c);
-    m.command_writer->write(c);
+    if (on_estop_topic(mode)) m.estop_writer->write(c);
+    if (on_command_topic(mode)) m.command_writer->write(c);
   };
   const auto pending = [](const CommandOutcome& o) {
     return o.result == CommandResult::kTimedOut && o.detail.empty();
@@ -489,10 +556,17 @@ std::vector<CommandOutcome> GroundStation::command(const std::vector<std::uint16
     bool any_pending = false;
     for (CommandOutcome& o : out) {
       if (!pending(o)) continue;
-      // Confirmed only by states sent after the command, from every publisher of the drone's
-      // state: a second publisher (a spoofer) can delay a confirmation, never fake one.
-      const Verdict v = judge(o.drone_id, mode, sent);
-      if (v.publishers > 0 && v.all_newer && (v.all_show || v.all_refuse)) {
+      // Confirmed only by new samples (seq moved on) from every publisher of the drone's state
+      // heard when the command went out: a second publisher (a spoofer) can delay a
+      // confirmation, never fake one, and neither can a publisher that went quiet since.
+      const Verdict v = judge(o.drone_id, mode, &sent_to[o.drone_id]);
+      if (reset && v.any_up) {  // took off (or was never down): the reset must stop here
+        o.result = CommandResult::kRefused;
+        o.flight_mode = v.mode;
+        o.detail = "stopped resending: it says " + std::string(idl::to_string(v.mode));
+        continue;
+      }
+      if (v.publishers > 0 && v.all_new && (v.all_show || v.all_refuse)) {
         o.result = v.all_show ? CommandResult::kConfirmed : CommandResult::kRefused;
         o.flight_mode = v.mode;
         o.detail = v.all_show ? std::string(idl::to_string(v.mode))

@@ -319,6 +319,8 @@ int run_serve(const ServeArgs& a) {
     if (rate > 0.0 && !a.end_when_landed) {
       config.end_when_all_down = false;
       if (std::isnan(a.duration)) config.max_time_s = std::numeric_limits<double>::infinity();
+      // Bounded memory without an end: the last 10 to 20 minutes of each track (plots).
+      config.max_track_points = static_cast<std::size_t>(20.0 * 60.0 * config.track_rate_hz);
     }
     if (a.crtp_udp_port != 0) return run_serve_crtp(a, world, config, dds_config, rate);
     if (rate <= 0.0) return run_serve_lockstep(a, world, config, dds_config);

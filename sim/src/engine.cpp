@@ -369,6 +369,11 @@ struct Simulation::Impl {
     const DroneTruth& t = d.model.truth();
     const Vec2 p{t.position.x, t.position.y};
     const double speed = norm(t.velocity_mps);
+    // A service run has no end: keep the recent track only (the older half goes at the cap).
+    if (config.max_track_points > 0 && d.track.points.size() >= config.max_track_points) {
+      const auto half = static_cast<std::ptrdiff_t>(d.track.points.size() / 2);
+      d.track.points.erase(d.track.points.begin(), d.track.points.begin() + half);
+    }
     d.track.points.push_back({now_s(), p, speed});
     for (const Region& region : world.regions) {
       if (std::find(d.regions.begin(), d.regions.end(), region.name) == d.regions.end() &&
@@ -499,9 +504,12 @@ struct Simulation::Impl {
     if (mode == idl::CommandMode::kEmergencyStop && d.model.airborne()) {
       d.landing_reason = LandingReason::kEmergencyStop;
     }
-    // Only the ground may undo an emergency stop (docs/topics.md, command conventions).
+    // Only the ground may undo an emergency stop (docs/topics.md, command conventions), or the
+    // emulated firmware itself after a plain stop setpoint (which cuts the motors unlatched;
+    // the DDS transports never pass a source-2 command from outside).
     if (mode == idl::CommandMode::kResetEmergencyStop &&
-        cmd.source_id != idl::command_source::kGround) {
+        cmd.source_id != idl::command_source::kGround &&
+        cmd.source_id != idl::command_source::kSimulator) {
       return;
     }
     d.model.apply(cmd, now);

@@ -64,7 +64,7 @@ void CrtpUdpController::exchange(std::uint64_t now_ns, std::span<const DroneUpli
     if (i < 0 || i >= static_cast<int>(drones_.size())) continue;
     emulator::EmulatedCrazyflie& d = *drones_[static_cast<std::size_t>(i)];
     if (up.state) {
-      d.on_state(*up.state);
+      d.on_state(*up.state, commands);
       // The paper's app takes off by itself once the drone is up and running.
       if (options_.takeoff && up.state->flight_mode == idl::FlightMode::kLanded &&
           took_off_.insert(up.drone_id).second) {

@@ -77,6 +77,8 @@ void DdsLockstepController::exchange(std::uint64_t now_ns, std::span<const Drone
     commands_->take(&in_);
     for (const idl::Command& c : in_) {
       if (c.source_id == kSimulatorSource) continue;  // our own take-offs
+      // A reset only from tofpilot/estop (a delayed copy here would clear a newer stop).
+      if (c.mode == idl::CommandMode::kResetEmergencyStop) continue;
       const bool answers_a_frame =
           std::any_of(sent.begin(), sent.end(), [&](const idl::DepthFrame* f) {
             return f->drone_id == c.drone_id && f->drone_stamp_ns == c.stamp_ns;

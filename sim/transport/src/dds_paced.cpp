@@ -86,10 +86,14 @@ void DdsPacedController::exchange(std::uint64_t now_ns, std::span<const DroneUpl
     ++counters_.frames_sent;
   }
 
-  // The emergency stop and its reset first, from their own path, then the command topic.
+  // The emergency stop and its reset first, from their own path, then the command topic,
+  // where a reset is never taken (a copy delayed by a flood would clear a newer stop).
   in_ = estop_->take();
+  const std::size_t from_estop = in_.size();
   commands_->take(&in_);
-  for (const idl::Command& c : in_) {
+  for (std::size_t i = 0; i < in_.size(); ++i) {
+    const idl::Command& c = in_[i];
+    if (i >= from_estop && c.mode == idl::CommandMode::kResetEmergencyStop) continue;
     if (c.source_id == kSimulatorSource || c.mode == idl::CommandMode::kIdle) continue;
     Drone& d = drones_[c.drone_id];
     // After a land or a stop, a velocity setpoint still on its way (sent before its sender

@@ -106,8 +106,8 @@ class DroneBridge {
   Outputs out_;
   std::mutex mutex_;
   std::deque<idl::Command> inbox_;
-  std::atomic<bool> estop_requested_{false};
-  std::atomic<bool> reset_requested_{false};
+  std::mutex estop_mutex_;
+  std::deque<idl::CommandMode> estop_queue_;  // stops and the ground's resets, in order
 
   idl::LinkState state_ = idl::LinkState::kConnecting;
   std::uint32_t reconnects_ = 0;
@@ -130,6 +130,7 @@ class DroneBridge {
   bool refusal_reported_ = false;
   Clock::time_point next_estop_{};
   idl::FlightMode last_mode_ = idl::FlightMode::kLanded;     // as the drone last reported it
+  float reported_z_m_ = 0.0f;                                // its height then
   idl::PositionFrame frame_ = idl::PositionFrame::kUnknown;  // judged at connect
   Clock::time_point last_command_{};
   idl::Command setpoint_{};

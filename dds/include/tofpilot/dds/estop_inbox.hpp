@@ -31,9 +31,11 @@ class EstopInbox {
   /// repeat of a drone's last command is not stored again, and at most 8 per drone are kept
   /// (the oldest go first; the newest, which decides, stays).
   std::vector<idl::Command> take();
-  /// Instead of take(): `f` runs on the middleware's thread for every stop or reset.
+  /// Instead of take(): `f` runs on the middleware's thread for every stop or reset, first for
+  /// those that arrived before the call (in order).
   void on_command(std::function<void(const idl::Command&)> f);
-  /// Samples on the topic that were neither a stop nor a reset: dropped and counted.
+  /// Samples on the topic that were neither a stop nor a reset from the ground (source 0):
+  /// dropped and counted.
   [[nodiscard]] std::uint64_t refused() const;
 
  private:
@@ -41,6 +43,7 @@ class EstopInbox {
 
   std::unique_ptr<Participant> participant_;
   std::unique_ptr<Reader<idl::Command>> reader_;
+  std::mutex forward_mutex_;  // held while handing commands to forward_, for their order
   mutable std::mutex mutex_;
   std::map<std::uint16_t, std::deque<idl::Command>> pending_;
   std::function<void(const idl::Command&)> forward_;

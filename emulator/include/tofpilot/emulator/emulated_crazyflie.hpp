@@ -50,8 +50,10 @@ class EmulatedCrazyflie {
   /// (setpoints, take-off, land, stop) to `commands`.
   void on_packet(const protocol::CrtpPacket& packet, std::uint64_t now_ns,
                  std::vector<idl::Command>* commands);
-  /// The drone's latest state estimate (what the log variables read).
-  void on_state(const idl::DroneState& state) noexcept { state_ = state; }
+  /// The drone's latest state estimate (what the log variables read). After a stop setpoint cut
+  /// the motors in the air, the model's stop is released once the drone is on the floor (the
+  /// firmware does not lock on a stop setpoint): that release goes to `commands`.
+  void on_state(const idl::DroneState& state, std::vector<idl::Command>* commands = nullptr);
   /// A new ToF frame: sent on the app channel if tofpilot.streamTof is set.
   void on_depth(const idl::DepthFrame& frame);
   /// Runs the log blocks and the link watchdog up to `now_ns`.
@@ -96,8 +98,9 @@ class EmulatedCrazyflie {
   std::vector<double> params_;
   std::array<Block, 256> blocks_{};
   idl::DroneState state_{};
-  bool crtp_priority_ = false;  // CRTP setpoints hold the commander: high-level is refused
-  bool locked_ = false;         // after an emergency stop: nothing until reboot
+  bool release_after_fall_ = false;  // a stop setpoint (not an emergency stop) cut the motors
+  bool crtp_priority_ = false;       // CRTP setpoints hold the commander: high-level is refused
+  bool locked_ = false;              // after an emergency stop: nothing until reboot
   std::optional<std::uint64_t> last_heard_ns_;
   std::uint8_t tof_seq_ = 0;
   std::vector<protocol::CrtpPacket> outbox_;

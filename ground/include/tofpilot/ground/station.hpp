@@ -110,11 +110,14 @@ class GroundStation {
   /// Sends `mode` (source 0, the ground) to every drone in `targets` at once, then waits up to
   /// `timeout` for each drone's state to show the effect: take-off -> taking off or flying;
   /// land -> landing, landed, crashed or stopped; emergency stop -> stopped (latched) or
-  /// crashed; reset -> landed. Only states published after the send count, and only when every
-  /// publisher of the drone's state agrees (a spoofed state cannot confirm anything). The stop
-  /// and the reset are always sent, also to drones whose state says they are down, on
-  /// tofpilot/estop and tofpilot/command. Resent every 100 ms to the drones that have not shown
-  /// it yet; latency counts from the first send.
+  /// crashed; reset -> landed. Only new samples count (their seq moved on since the send), and
+  /// only when every publisher of the drone's state heard at the send (within lost_after_s)
+  /// agrees: a spoofed state cannot confirm anything, and a publisher gone quiet blocks the
+  /// confirmation. The stop is always sent, also to drones whose state says they are down, on
+  /// tofpilot/estop and tofpilot/command. The reset goes on tofpilot/estop only, and only to a
+  /// drone whose every publisher says stopped (refused otherwise, and resending ends as soon
+  /// as one says it is up). Resent every 100 ms to the drones that have not shown it yet;
+  /// latency counts from the first send.
   std::vector<CommandOutcome> command(const std::vector<std::uint16_t>& targets,
                                       idl::CommandMode mode, float height_m,
                                       std::chrono::milliseconds timeout);
@@ -122,10 +125,13 @@ class GroundStation {
 
  private:
   struct Impl;
+  struct Snapshot;
   struct Verdict;
-  /// What the drone's state publishers say about `mode`; the caller holds the lock.
-  [[nodiscard]] Verdict judge(std::uint16_t id, idl::CommandMode mode,
-                              std::chrono::steady_clock::time_point since_time) const;
+  /// The drone's state publishers now and their seq; the caller holds the lock.
+  [[nodiscard]] Snapshot snapshot(std::uint16_t id) const;
+  /// What the drone's state publishers say about `mode` (since `sent`, if given); the caller
+  /// holds the lock.
+  [[nodiscard]] Verdict judge(std::uint16_t id, idl::CommandMode mode, const Snapshot* sent) const;
   std::unique_ptr<Impl> impl_;
   std::uint32_t sender_ = 0;
 };

@@ -25,7 +25,7 @@ enum class FlightMode : std::uint8_t {
 /// Which frame DroneState.position_m is in: what says whether two drones' positions can be
 /// compared (the swarm guard keeps drones apart only in a shared frame).
 enum class PositionFrame : std::uint8_t {
-  kUnknown = 0,   ///< not said (a publisher that predates the field, a drone of unknown decks)
+  kUnknown = 0,   ///< not said (a drone of unknown decks, a publisher that does not know)
   kOdometry = 1,  ///< the drone's own estimate from where it started (flow deck): it drifts,
                   ///< and another drone's odometry is a different frame
   kWorld = 2,     ///< one frame shared by every drone: Lighthouse, UWB, motion capture, or the

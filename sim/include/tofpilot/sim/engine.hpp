@@ -34,7 +34,10 @@ struct SimConfig {
   /// Flight timer the controller was given (0 = none): only to name the landing reason.
   double flight_time_s = 0.0;
   double track_rate_hz = 20.0;  ///< trajectory samples kept for plots and metrics
-  int spawn_offset = 0;         ///< drone i takes off from spawns[(i + offset) % spawns]
+  /// At most this many track samples per drone (0 = all): at the cap the older half is
+  /// dropped. Service runs set it, so that a run without end keeps bounded memory.
+  std::size_t max_track_points = 0;
+  int spawn_offset = 0;  ///< drone i takes off from spawns[(i + offset) % spawns]
   double spawn_jitter_m = 0.0;
   double spawn_yaw_jitter_deg = 0.0;
   DroneParams drone{};
