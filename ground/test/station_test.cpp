@@ -51,15 +51,20 @@ class GroundOverDds : public ::testing::TestWithParam<VendorPair> {
     decisions_ = peer_->create_writer<idl::AvoidanceDecision>();
     clock_ = peer_->create_writer<idl::SimClock>();
     commands_in_ = peer_->create_reader<idl::Command>();
+    dds::ReaderOptions estop_options;
+    estop_options.topic = "tofpilot/estop";
+    estop_in_ = peer_->create_reader<idl::Command>(estop_options);
+    // commands_out_: our own reader, and the station's on a participant of its own.
     ASSERT_TRUE(eventually([&] {
-      return states_->status().matched >= 1 && commands_out_->status().matched >= 1 &&
-             decisions_->status().matched >= 1 && clock_->status().matched >= 1 &&
-             commands_in_->status().matched >= 1;
+      return states_->status().matched >= 1 && commands_out_->status().matched >= 2 &&
+             estop_in_->status().matched >= 1 && decisions_->status().matched >= 1 &&
+             clock_->status().matched >= 1 && commands_in_->status().matched >= 1;
     })) << "no match";
   }
   void TearDown() override {
     stop_ = true;
     if (drone_thread_.joinable()) drone_thread_.join();
+    estop_in_.reset();
     commands_in_.reset();
     clock_.reset();
     decisions_.reset();
@@ -88,6 +93,7 @@ class GroundOverDds : public ::testing::TestWithParam<VendorPair> {
       std::vector<idl::Command> in;
       while (!stop_) {
         in.clear();
+        estop_in_->take(&in);  // the stop's path first, as a drone does
         commands_in_->take(&in);
         for (const auto& c : in) {
           if (c.drone_id < 1 || c.drone_id > n) continue;
@@ -116,6 +122,7 @@ class GroundOverDds : public ::testing::TestWithParam<VendorPair> {
   std::unique_ptr<dds::Writer<idl::AvoidanceDecision>> decisions_;
   std::unique_ptr<dds::Writer<idl::SimClock>> clock_;
   std::unique_ptr<dds::Reader<idl::Command>> commands_in_;
+  std::unique_ptr<dds::Reader<idl::Command>> estop_in_;  ///< the stop's own path
   std::thread drone_thread_;
   std::atomic<bool> stop_{false};
   std::atomic<int> stops_heard_{0};
