@@ -103,9 +103,11 @@ tofpilot_add_test(SRC record_replay_test.cpp
 target_compile_definitions(tests_record_replay_test PRIVATE
   TOFPILOT_MCAP_TOOLS_DIR="${PROJECT_SOURCE_DIR}/.cache/mcap_tools")
 # The flight dataset imported, replayed over DDS into `tofpilot avoid`: the golden decisions.
+# Alone (SERIAL): it expects every frame of best-effort topics at 10x real time, which a
+# saturated machine does not guarantee (one lost decision of 938 seen once beside other tests).
 tofpilot_add_test(SRC dataset_replay_test.cpp
                   LINKLIBS tofpilot::ground tofpilot::testing nlohmann_json::nlohmann_json
-                  USES_CLI LABELS ground mcap dataset NETNS)
+                  USES_CLI LABELS ground mcap dataset NETNS SERIAL)
 # The recorder under a 100-drone swarm for 60 s: zero samples lost (label `load`: run alone in
 # the ci preset, not under the sanitizers).
 tofpilot_add_test(SCRIPT record_load_test.sh ARGS $<TARGET_FILE:tofpilot>
