@@ -78,7 +78,12 @@ tofpilot_add_test(SRC fault_test.cpp NAME tests_estop_latency_test USES_CLI
                   ARGS --gtest_filter=*Within100Ms* LABELS dds faults timing NETNS SERIAL)
 # Swarms over DDS (10 drones in the maze, 50 in the hall): no drone-drone collision.
 tofpilot_add_test(SRC swarm_test.cpp LINKLIBS tofpilot::testing nlohmann_json::nlohmann_json USES_CLI
-                  LABELS dds sim swarm NETNS)
+                  ARGS --gtest_filter=-*FullFlights*:DemoSwarm* LABELS dds sim swarm NETNS)
+# Whole flights over 3 worlds x 3 seeds, and the README demo over 2 seeds (label `validation`:
+# statistics of whole flights, kept out of the sanitizer run, where they take over 10 minutes).
+tofpilot_add_test(SRC swarm_test.cpp NAME tests_swarm_full_flights_test USES_CLI
+                  ARGS --gtest_filter=*FullFlights*:DemoSwarm* LABELS dds sim swarm validation
+                  NETNS)
 # `tofpilot bench loop` end to end, small.
 tofpilot_add_test(SCRIPT bench_loop_smoke_test.sh ARGS $<TARGET_FILE:tofpilot>
                   LABELS dds bench NETNS)

@@ -34,23 +34,24 @@ declare -A names
   fail "import-dataset failed"
 printf 'drones:\n  - {id: 9, uri: udp://127.0.0.1:19950}\n' >"$work/cf.yaml"
 
-start serve-paced sim serve --world wall --rate 1 --duration 120 --no-takeoff "${dds[@]}"
-start serve-lockstep sim serve --world wall --wait-peer 60 --dds "$vendor" --domain 4
-start serve-crtp sim serve --world wall --crtp-udp 19950 --duration 120 --no-takeoff "${dds[@]}"
+start serve-paced sim serve --world wall --rate 1 --duration 600 --no-takeoff "${dds[@]}"
+start serve-lockstep sim serve --world wall --wait-peer 600 --dds "$vendor" --domain 4
+start serve-crtp sim serve --world wall --crtp-udp 19950 --duration 600 --no-takeoff "${dds[@]}"
 start bridge bridge --config "$work/cf.yaml" --toc-cache "$work/toc" "${dds[@]}"
 start avoid avoid "${dds[@]}"
 start monitor ground monitor --interval 10 "${dds[@]}"
-start record record -o "$work/rec.mcap" --duration 60 "${dds[@]}"
+start record record -o "$work/rec.mcap" --duration 600 "${dds[@]}"
 start replay replay "$work/flight.mcap" --loop --wait 0 "${dds[@]}"
-start echo topic echo tofpilot/state --timeout 60 "${dds[@]}"
-start pub topic pub tofpilot/link '{quality_pct: 80}' --rate 2 --times 100 "${dds[@]}"
-start hz topic hz tofpilot/state --duration 60 "${dds[@]}"
-start list topic list --wait 30 "${dds[@]}"
-start demo demo --world wall --drones 1 --realtime --duration 60 --dds "$vendor" --domain 5 \
+start echo topic echo tofpilot/state --timeout 600 "${dds[@]}"
+start pub topic pub tofpilot/link '{quality_pct: 80}' --rate 2 --times 1200 "${dds[@]}"
+start hz topic hz tofpilot/state --duration 600 "${dds[@]}"
+start list topic list --wait 600 "${dds[@]}"
+start demo demo --world wall --drones 1 --realtime --duration 600 --dds "$vendor" --domain 5 \
   --out "$work/demo"
 
 # Every participant (the demo's three children, not the demo itself, which only starts them)
-# holds a socket: bounded wait, 30 s.
+# holds a socket: bounded wait, 180 s (15 processes starting at once under the sanitizers are
+# slow); they all live longer than that and are killed at the end.
 all_pids() {
   local p
   for p in "${pids[@]}"; do echo "$p"; done
@@ -58,14 +59,14 @@ all_pids() {
 }
 participant_pids() { all_pids | grep -vx "${pids[-1]}"; }
 have_socket() { ss -uatnp -H | grep -q "pid=$1,"; }
-for _ in $(seq 1 300); do
+for _ in $(seq 1 1800); do
   missing=""
   for p in $(participant_pids); do have_socket "$p" || missing="$missing $p(${names[$p]:-demo child})"; done
   children=$(pgrep -P "${pids[-1]}" | wc -l || true)
   [ -z "$missing" ] && [ "$children" -eq 3 ] && break
   sleep 0.1
 done
-[ -z "$missing" ] || fail "no socket after 30 s for pid(s)$missing"
+[ -z "$missing" ] || fail "no socket after 180 s for pid(s)$missing"
 for p in "${pids[@]}"; do
   kill -0 "$p" 2>/dev/null || { cat "$work/${names[$p]}.log" >&2; fail "${names[$p]} exited early"; }
 done
