@@ -169,7 +169,9 @@ TEST_F(FaultTest, ASecondAvoidanceParticipantStandsByAndTakesOverWhenTheFirstDie
   sim_ = start_sim(3, 2.0);
   ASSERT_TRUE(eventually([&] { return all_flying(3); }, 30s)) << logs();
   avoid2_ = start_avoid("avoid-2.log");
-  ASSERT_TRUE(eventually([&] { return count(avoid2_->log(), "standing by") >= 3; }, 15s))
+  // (30 s: the second participant discovers two of the first's participants, slow under the
+  // sanitizers with other tests beside it; alone it takes a second or two.)
+  ASSERT_TRUE(eventually([&] { return count(avoid2_->log(), "standing by") >= 3; }, 30s))
       << avoid2_->log();
   // Reported, and one controller per drone: 2.5 s later the ground hears one sender each.
   std::this_thread::sleep_for(2500ms);
