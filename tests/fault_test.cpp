@@ -102,6 +102,23 @@ class FaultTest : public ::testing::Test {
     return ok == n;
   }
   void stop_under_flood(const std::string& vendor);
+  /// Stops every one of the `n` drones heard at once: each confirmed stopped within 100 ms.
+  /// Returns the slowest confirmation, in ms.
+  double stop_every_drone(int n) {
+    std::vector<std::uint16_t> all;
+    for (const DroneView& d : station_->view().drones) all.push_back(d.drone_id);
+    EXPECT_EQ(all.size(), static_cast<std::size_t>(n));
+    const auto outcomes = station_->command(all, idl::CommandMode::kEmergencyStop, 0.0f, 2s);
+    double worst_ms = 0.0;
+    for (const auto& o : outcomes) {
+      EXPECT_EQ(o.result, ground::CommandResult::kConfirmed)
+          << "drone " << o.drone_id << ": " << o.detail;
+      EXPECT_EQ(o.flight_mode, FlightMode::kStopped) << "drone " << o.drone_id;
+      EXPECT_LT(o.latency_ms, 100.0) << "drone " << o.drone_id;
+      worst_ms = std::max(worst_ms, o.latency_ms);
+    }
+    return worst_ms;
+  }
   std::string logs() {
     std::string s;
     for (auto* p : {&sim_, &avoid_, &avoid2_}) {
@@ -220,17 +237,7 @@ TEST_F(FaultTest, EmergencyStopReachesEveryDroneWithin100Ms) {
   avoid_ = start_avoid("avoid.log");
   sim_ = start_sim(kDrones, 1.0);
   ASSERT_TRUE(eventually([&] { return all_flying(kDrones); }, 30s)) << logs();
-  std::vector<std::uint16_t> all;
-  for (const DroneView& d : station_->view().drones) all.push_back(d.drone_id);
-  ASSERT_EQ(all.size(), static_cast<std::size_t>(kDrones));
-  const auto outcomes = station_->command(all, idl::CommandMode::kEmergencyStop, 0.0f, 2s);
-  double worst_ms = 0.0;
-  for (const auto& o : outcomes) {
-    EXPECT_EQ(o.result, ground::CommandResult::kConfirmed)
-        << "drone " << o.drone_id << ": " << o.detail;
-    EXPECT_LT(o.latency_ms, 100.0) << "drone " << o.drone_id;
-    worst_ms = std::max(worst_ms, o.latency_ms);
-  }
+  const double worst_ms = stop_every_drone(kDrones);
   RecordProperty("estop_worst_ms", std::to_string(worst_ms));
   std::printf("emergency stop: %d drones confirmed, slowest %.1f ms (command -> sim -> state)\n",
               kDrones, worst_ms);
@@ -331,18 +338,7 @@ void FaultTest::stop_under_flood(const std::string& vendor) {
     flying_on += d.state->flight_mode == FlightMode::kFlying && speed(*d.truth) > 0.2 ? 1 : 0;
   }
   EXPECT_EQ(flying_on, kDrones - 1) << "drones held or slowed by a flood of another's commands";
-  std::vector<std::uint16_t> all;
-  for (const DroneView& d : station_->view().drones) all.push_back(d.drone_id);
-  ASSERT_EQ(all.size(), static_cast<std::size_t>(kDrones));
-  const auto outcomes = station_->command(all, idl::CommandMode::kEmergencyStop, 0.0f, 2s);
-  double worst_ms = 0.0;
-  for (const auto& o : outcomes) {
-    EXPECT_EQ(o.result, ground::CommandResult::kConfirmed)
-        << "drone " << o.drone_id << ": " << o.detail;
-    EXPECT_EQ(o.flight_mode, FlightMode::kStopped) << "drone " << o.drone_id;
-    EXPECT_LT(o.latency_ms, 100.0) << "drone " << o.drone_id;
-    worst_ms = std::max(worst_ms, o.latency_ms);
-  }
+  const double worst_ms = stop_every_drone(kDrones);
   // Latched: a second later, with the flood still on, no drone is up again.
   std::this_thread::sleep_for(1s);
   for (const DroneView& d : station_->view().drones) {
