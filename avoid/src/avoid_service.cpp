@@ -122,6 +122,8 @@ bool AvoidService::apply_swarm_guard(const idl::DepthFrame& frame, idl::Command*
   const float band = std::max(g.slow_distance_m - g.stop_distance_m, 1e-3f);
   float scale = 1.0f;
   float turn = 0.0f;
+  float away_x_mps = 0.0f;  // body frame
+  float away_y_mps = 0.0f;
   for (const auto& [other_id, o] : neighbours_) {
     // Parked and crashed drones count too: flying over one risks landing on it.
     if (other_id == id || o.frame == idl::PositionFrame::kUnknown) continue;
@@ -132,6 +134,12 @@ bool AvoidService::apply_swarm_guard(const idl::DepthFrame& frame, idl::Command*
     float bearing = std::atan2(dy, dx) - yaw;  // body frame, counter-clockwise
     bearing = std::remainder(bearing, 2.0f * kPi);
     const float closeness = std::clamp((g.slow_distance_m - dist) / band, 0.0f, 1.0f);
+    if (dist < g.personal_space_m) {
+      // Too close in any direction: a slow step apart beats the contact the drift brings.
+      const float push = g.back_off_mps * (g.personal_space_m - dist) / g.personal_space_m;
+      away_x_mps -= push * std::cos(bearing);
+      away_y_mps -= push * std::sin(bearing);
+    }
     if (std::abs(bearing) < cone) {
       scale = std::min(scale, std::clamp((dist - g.stop_distance_m) / band, 0.0f, 1.0f));
       // Away from its side; head-on (within 5 deg) both turn right and pass.
@@ -141,10 +149,13 @@ bool AvoidService::apply_swarm_guard(const idl::DepthFrame& frame, idl::Command*
       turn += side * closeness;
     }
   }
-  // Only slowing down and turning: the sensor looks forward, so moving sideways or backwards
-  // to make room would be blind (and pushes drones into walls in a crowded room).
-  if (scale >= 1.0f && turn == 0.0f) return false;
+  // Otherwise only slowing down and turning: the sensor looks forward, so moving sideways or
+  // backwards to make room would be blind (and pushes drones into walls in a crowded room);
+  // the step apart is slow and only within the personal space.
+  if (scale >= 1.0f && turn == 0.0f && away_x_mps == 0.0f && away_y_mps == 0.0f) return false;
   if (c->vx_mps > 0.0f) c->vx_mps *= scale;
+  c->vx_mps += away_x_mps;
+  c->vy_mps += away_y_mps;
   // Never turn toward something the sensor sees close on that side (col 0 = the left).
   const float guard_turn = g.yield_yaw_rate_dps * std::clamp(turn, -1.0f, 1.0f);
   const bool blocked =

@@ -530,6 +530,25 @@ TEST(AvoidService, SwarmGuardTurnsAwayFromTheSideTheOtherDroneIsOn) {
   EXPECT_FLOAT_EQ(behind.yaw_rate_dps, free.yaw_rate_dps);
 }
 
+// Regression (issue 16): two drones stopped side by side in a maze corner drifted together at
+// 1-2 cm/s over 12 s until they touched; the guard only slowed and turned. Inside the personal
+// space it now steps apart, away from the other one, whichever side it is on.
+TEST(AvoidService, SwarmGuardStepsApartFromADroneInsideItsPersonalSpace) {
+  const idl::Command free = guarded(5.0f, 0.0f, true);
+  EXPECT_FLOAT_EQ(free.vy_mps, 0.0f);
+  const idl::Command left = guarded(0.0f, 0.25f, true);    // alongside, on the left
+  const idl::Command right = guarded(0.0f, -0.25f, true);  // alongside, on the right
+  const idl::Command behind = guarded(-0.25f, 0.0f, true);
+  EXPECT_LT(left.vy_mps, -0.01f) << "moves right, away";
+  EXPECT_GT(right.vy_mps, 0.01f) << "moves left, away";
+  EXPECT_GT(behind.vx_mps, free.vx_mps) << "moves on, away from the one behind";
+  const idl::Command ahead = guarded(0.25f, 0.0f, true);
+  EXPECT_LT(ahead.vx_mps, -0.01f) << "backs off the one ahead";
+  EXPECT_GE(ahead.vx_mps, -0.1f) << "slowly: backwards is blind";
+  // Just outside the personal space: no sideways step.
+  EXPECT_FLOAT_EQ(guarded(0.0f, 0.36f, true).vy_mps, 0.0f);
+}
+
 TEST(AvoidService, ANewcomerThatCannotHearTheIncumbentYetDoesNotDisplaceIt) {
   // Discovery is not symmetric: the incumbent hears the newcomer seconds before the newcomer
   // hears it. The incumbent keeps flying meanwhile, even against a lower sender id; only a

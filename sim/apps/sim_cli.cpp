@@ -63,6 +63,8 @@ nlohmann::json summary_json(const FlightSummary& s, const std::string& world, st
   j["distance_estimate_m"] = s.distance_estimate_m;
   j["mean_speed_mps"] = s.mean_speed_mps;
   j["max_speed_mps"] = s.max_speed_mps;
+  j["flow_lost_s"] = s.flow_lost_s;
+  j["max_tilt_deg"] = s.max_tilt_deg;
   j["min_clearance_m"] = s.min_clearance_m;
   j["stop_distance_m"] =
       s.stop_distance_m ? nlohmann::json(*s.stop_distance_m) : nlohmann::json(nullptr);

@@ -87,7 +87,17 @@ void DroneModel::validate(const DroneParams& p) {
   positive(p.body_half_height_m, "body_half_height_m");
   positive(p.velocity_tau_s, "velocity_tau_s");
   positive(p.max_accel_mps2, "max_accel_mps2");
-  positive(p.tilt_tau_s, "tilt_tau_s");
+  positive(p.attitude_natural_rad_s, "attitude_natural_rad_s");
+  positive(p.attitude_damping, "attitude_damping");
+  positive(p.vz_tau_s, "vz_tau_s");
+  positive(p.flow_max_rad_s, "flow_max_rad_s");
+  positive(p.flow_fusion_tau_s, "flow_fusion_tau_s");
+  if (!(p.flow_lost_ratio > 1.0) || !std::isfinite(p.flow_lost_ratio)) {
+    throw ConfigError("drone.flow_lost_ratio: must exceed 1 (the chip tracks up to its limit)");
+  }
+  if (!(p.thrust_to_weight > 1.0) || !std::isfinite(p.thrust_to_weight)) {
+    throw ConfigError("drone.thrust_to_weight: must exceed 1 (the drone must lift itself)");
+  }
   positive(p.yaw_rate_tau_s, "yaw_rate_tau_s");
   positive(p.height_tau_s, "height_tau_s");
   positive(p.max_vz_mps, "max_vz_mps");
@@ -102,7 +112,7 @@ void DroneModel::validate(const DroneParams& p) {
     throw ConfigError("drone.motors_off_timeout_s: must exceed hold_timeout_s");
   }
   if (!(p.level_drag_per_s >= 0.0) || !(p.drift_sigma_mps >= 0.0) || !(p.brake_error_gain >= 0.0) ||
-      !(p.velocity_noise_mps >= 0.0)) {
+      !(p.flow_error_share >= 0.0) || !(p.velocity_noise_mps >= 0.0)) {
     throw ConfigError("drone: drag, drift, error gain and noise must not be negative");
   }
 }
@@ -166,6 +176,8 @@ void DroneModel::crash() noexcept {
   truth_.vz_mps = 0.0;
   truth_.yaw_rate_rad_s = 0.0;
   truth_.accel_mps2 = {};
+  truth_.tilt_rad = {};
+  truth_.tilt_rate_rad_s = {};
   truth_.pitch_rad = 0.0;
   truth_.roll_rad = 0.0;
 }
@@ -266,22 +278,10 @@ void DroneModel::fly(double dt_s, const Demand& demand, bool near_wall) noexcept
   if (a_norm > p_.max_accel_mps2) accel_cmd = accel_cmd * (p_.max_accel_mps2 / a_norm);
   // Levelled out, the drone coasts: only rotor drag slows it (it does not brake).
   if (demand.level_out) accel_cmd = truth_.velocity_mps * (-p_.level_drag_per_s);
-  // The body has to tilt before it accelerates: first-order attitude response.
-  const Vec2 accel =
-      truth_.accel_mps2 + (accel_cmd - truth_.accel_mps2) * (1.0 - std::exp(-dt_s / p_.tilt_tau_s));
+  const Vec2 accel = tilt_toward(accel_cmd, dt_s);
   truth_.velocity_mps = truth_.velocity_mps + accel * dt_s;
   truth_.accel_mps2 = accel;
-
-  const double v_norm = norm(truth_.velocity_mps);
-  if (v_norm > 0.05) {
-    const Vec2 along = truth_.velocity_mps * (1.0 / v_norm);
-    const double decel = -dot(accel, along);
-    if (decel > p_.brake_decel_threshold_mps2) {
-      estimate_error_ = estimate_error_ + along * (p_.brake_error_gain * decel * dt_s);
-    }
-  }
-  const double tau_e = near_wall ? p_.estimate_error_tau_near_wall_s : p_.estimate_error_tau_s;
-  estimate_error_ = estimate_error_ * std::exp(-dt_s / tau_e);
+  update_estimate_error(accel, dt_s, near_wall);
 
   truth_.position.x += truth_.velocity_mps.x * dt_s;
   truth_.position.y += truth_.velocity_mps.y * dt_s;
@@ -290,16 +290,72 @@ void DroneModel::fly(double dt_s, const Demand& demand, bool near_wall) noexcept
   truth_.yaw_rate_rad_s +=
       (demand.yaw_rate_rad_s - truth_.yaw_rate_rad_s) * (1.0 - std::exp(-dt_s / p_.yaw_rate_tau_s));
   truth_.yaw_rad = wrap_angle(truth_.yaw_rad + truth_.yaw_rate_rad_s * dt_s);
+  track_height(dt_s);
 
-  truth_.vz_mps =
+  // Nose down to speed up forward, right side down to accelerate right.
+  const Vec2 tilt_body = rotate(truth_.tilt_rad, -truth_.yaw_rad);
+  truth_.pitch_rad = tilt_body.x;
+  truth_.roll_rad = -tilt_body.y;
+}
+
+Vec2 DroneModel::tilt_toward(Vec2 accel_cmd, double dt_s) noexcept {
+  const Vec2 tilt_cmd{std::atan2(accel_cmd.x, kGravityMps2), std::atan2(accel_cmd.y, kGravityMps2)};
+  // Semi-implicit Euler: stable at the 300 Hz tick for these frequencies.
+  const double w = p_.attitude_natural_rad_s;
+  const Vec2 angular_accel = (tilt_cmd - truth_.tilt_rad) * (w * w) -
+                             truth_.tilt_rate_rad_s * (2.0 * p_.attitude_damping * w);
+  truth_.tilt_rate_rad_s = truth_.tilt_rate_rad_s + angular_accel * dt_s;
+  truth_.tilt_rad = truth_.tilt_rad + truth_.tilt_rate_rad_s * dt_s;
+  // Thrust along the body axis: what the height needs, over cos(tilt), up to the most the
+  // battery gives. The horizontal part accelerates, the vertical part holds the height.
+  const double tilt = std::min(norm(truth_.tilt_rad), 1.2);
+  const double volts = loaded_voltage(charge_) / 4.05;
+  const double thrust_max = kGravityMps2 * p_.thrust_to_weight * volts * volts;
+  const double vz_want =
       std::clamp((z_sp_ - truth_.position.z) / p_.height_tau_s, -p_.max_vz_mps, p_.max_vz_mps);
-  truth_.position.z += truth_.vz_mps * dt_s;
+  const double az_want = (vz_want - truth_.vz_mps) / p_.vz_tau_s;
+  const double thrust = std::clamp((kGravityMps2 + az_want) / std::cos(tilt), 0.0, thrust_max);
+  vertical_accel_mps2_ = thrust * std::cos(tilt) - kGravityMps2;
+  const double horizontal = thrust * std::sin(tilt);
+  if (tilt < 1e-9) return {};
+  return truth_.tilt_rad * (horizontal / norm(truth_.tilt_rad));
+}
 
-  // Tilt that produces the horizontal acceleration: nose down to speed up forward, right side
-  // down to accelerate right.
-  const Vec2 a_body = rotate(accel, -truth_.yaw_rad);
-  truth_.pitch_rad = std::atan2(a_body.x, kGravityMps2);
-  truth_.roll_rad = -std::atan2(a_body.y, kGravityMps2);
+void DroneModel::track_height(double dt_s) noexcept {
+  truth_.vz_mps += vertical_accel_mps2_ * dt_s;
+  truth_.position.z += truth_.vz_mps * dt_s;
+  if (truth_.position.z < floor_z_m_) {  // sunk to the floor (it can hover down to 3.2 V)
+    truth_.position.z = floor_z_m_;
+    truth_.vz_mps = 0.0;
+  }
+}
+
+void DroneModel::update_estimate_error(Vec2 accel, double dt_s, bool near_wall) noexcept {
+  const double v_norm = norm(truth_.velocity_mps);
+  if (v_norm > 0.05) {
+    const Vec2 along = truth_.velocity_mps * (1.0 / v_norm);
+    const double decel = -dot(accel, along);
+    if (decel > p_.brake_decel_threshold_mps2) {
+      estimate_error_ = estimate_error_ + along * (p_.brake_error_gain * decel * dt_s);
+    }
+  }
+  // Flow: ground motion over the height, plus the rotation (a tilt toward -x while moving
+  // +x sweeps the view the same way the ground moves).
+  const double height_m = std::max(0.05, truth_.position.z - floor_z_m_);
+  const Vec2 flow = truth_.velocity_mps * (1.0 / height_m) - truth_.tilt_rate_rad_s;
+  truth_.flow_rad_s = norm(flow);
+  truth_.flow_saturated = truth_.flow_rad_s > p_.flow_max_rad_s;
+  if (truth_.flow_saturated) {
+    // Past its limit the chip tracks worse and worse, and not at all at flow_lost_ratio
+    // times it: what it reports falls to zero, and what it misses, the estimator misses.
+    const double over = (truth_.flow_rad_s / p_.flow_max_rad_s - 1.0) / (p_.flow_lost_ratio - 1.0);
+    const double reported_rad_s = p_.flow_max_rad_s * std::max(0.0, 1.0 - over);
+    const double missed_share = (truth_.flow_rad_s - reported_rad_s) / truth_.flow_rad_s;
+    const Vec2 missed_mps = flow * (missed_share * height_m * p_.flow_error_share);
+    estimate_error_ = estimate_error_ + missed_mps * (dt_s / p_.flow_fusion_tau_s);
+  }
+  const double tau_e = near_wall ? p_.estimate_error_tau_near_wall_s : p_.estimate_error_tau_s;
+  estimate_error_ = estimate_error_ * std::exp(-dt_s / tau_e);
 }
 
 namespace {

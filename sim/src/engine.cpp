@@ -55,6 +55,8 @@ struct DroneRecord {
   double distance_m = 0.0;
   double distance_estimate_m = 0.0;
   double max_speed_mps = 0.0;
+  double flow_lost_s = 0.0;
+  double max_tilt_rad = 0.0;
   double min_clearance_m = kInf;
   bool braked = false;
   double stop_distance_m = kInf;
@@ -185,7 +187,10 @@ struct Simulation::Impl {
         if (!st.walking) continue;
       }
       if (t < st.dwell_until_s) continue;
-      if (spec.yield_distance_m > 0.0 && !spec.trigger_distance_m && yields(spec, st)) continue;
+      if (spec.yield_distance_m > 0.0 && !spec.trigger_distance_m && yields(spec, st)) {
+        step_back(spec, &st);
+        continue;
+      }
       double budget = spec.speed_mps * dt_s;
       while (budget > 0.0 && !st.done) {
         const Vec2 target = spec.waypoints[st.next_waypoint];
@@ -214,6 +219,22 @@ struct Simulation::Impl {
     }
   }
 
+  /// A waiting person steps back, at half their walking speed, from a drone that comes
+  /// within kStepBackClearM of them rather than stand in its way (the paper's crashes are
+  /// almost all on reflective obstacles, none on people).
+  void step_back(const Person& spec, PersonState* st) const {
+    constexpr double kStepBackClearM = 0.6;
+    for (const auto& d : drones) {
+      if (!d->model.airborne()) continue;
+      const Vec2 away =
+          st->position - Vec2{d->model.truth().position.x, d->model.truth().position.y};
+      const double dist = norm(away);
+      if (dist > 1e-6 && dist < spec.radius_m + kStepBackClearM) {
+        st->position = st->position + away * (0.5 * spec.speed_mps * dt_s / dist);
+      }
+    }
+  }
+
   /// True when a flying drone is close in front of a walking person: they wait.
   bool yields(const Person& spec, const PersonState& st) const {
     const Vec2 heading = spec.waypoints[st.next_waypoint] - st.position;
@@ -223,8 +244,9 @@ struct Simulation::Impl {
       if (!d->model.airborne()) continue;
       const Vec2 rel = Vec2{d->model.truth().position.x, d->model.truth().position.y} - st.position;
       const double dist = norm(rel);
-      // In front: within 60 degrees of the walking direction.
-      if (dist < spec.yield_distance_m + spec.radius_m && dot(rel, heading) > 0.5 * dist * len) {
+      // Anywhere ahead of them (within 90 degrees of the walking direction): people look
+      // where they walk, and hear a drone coming.
+      if (dist < spec.yield_distance_m + spec.radius_m && dot(rel, heading) > 0.0) {
         return true;
       }
     }
@@ -539,6 +561,8 @@ struct Simulation::Impl {
       const Vec2 est = d.model.estimated_position();
       d.distance_estimate_m += norm(est - d.last_estimate);
       d.max_speed_mps = std::max(d.max_speed_mps, norm(t.velocity_mps));
+      if (t.flow_saturated) d.flow_lost_s += dt_s;
+      d.max_tilt_rad = std::max(d.max_tilt_rad, norm(t.tilt_rad));
     }
     d.last_position = {d.model.truth().position.x, d.model.truth().position.y};
     d.last_estimate = d.model.estimated_position();
@@ -658,6 +682,8 @@ std::vector<FlightSummary> Simulation::summaries() const {
     s.distance_estimate_m = d.distance_estimate_m;
     s.mean_speed_mps = s.flight_time_s > 0.0 ? d.distance_m / s.flight_time_s : 0.0;
     s.max_speed_mps = d.max_speed_mps;
+    s.flow_lost_s = d.flow_lost_s;
+    s.max_tilt_deg = rad_to_deg(d.max_tilt_rad);
     s.min_clearance_m = std::isfinite(d.min_clearance_m) ? d.min_clearance_m : kFarSearchM;
     if (std::isfinite(d.stop_distance_m)) s.stop_distance_m = d.stop_distance_m;
     s.regions_reached = d.regions;

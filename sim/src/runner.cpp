@@ -41,9 +41,10 @@ SimConfig make_sim_config(const World& world, const RunOptions& options) {
       options.absolute_positioning.value_or(world.run.absolute_positioning);
   if (config.drone.absolute_positioning) {
     // The estimator fuses the absolute positions too, which keeps its velocity honest: a
-    // quarter of the flow deck's hover drift and braking error.
+    // quarter of the flow deck's hover drift, braking error and missed flow.
     config.drone.drift_sigma_mps *= 0.25;
     config.drone.brake_error_gain *= 0.25;
+    config.drone.flow_error_share *= 0.25;
   }
   config.tof.realistic = options.realistic_sensor;
   config.tof.zones_per_side = options.tof_zones_per_side;

@@ -31,6 +31,20 @@ double validity_probability(double equivalent_m) noexcept {
   return kCloseCeiling / (1.0 + std::exp((equivalent_m - kCentreM) / kScaleM));
 }
 
+// The floor, fitted on the dataset (439,609 floor zones of 17,527 frames, heights 0.15-0.8 m):
+// its returns fade with distance, e^(-d / 1 m), long before a wall's (half at 0.7 m, a
+// fifth at 1.5 m, none past 2 m), and below about 14 deg of grazing (a zone's depth spread
+// over 0.43 of its distance) in proportion. Floors differ (d0 from 0.3 to 1.7 m per record);
+// 1 m is the dataset's, brown, scaled by the square root of reflectivity for others.
+double floor_validity(double distance_m, double spread_ratio, Material material,
+                      double brown_fade_m) noexcept {
+  constexpr double kGrazingSpread = 0.43;
+  const double fade_m =
+      brown_fade_m * std::sqrt(reflectivity(material) / reflectivity(Material::kBrown));
+  const double grazing = std::min(1.0, kGrazingSpread / std::max(spread_ratio, 1e-6));
+  return std::exp(-distance_m / fade_m) * grazing;
+}
+
 constexpr double kMetalNormalCos = 0.978;  // cos 12 deg: polished metal returns only near normal
 constexpr double kMetalCloseM = 0.5;       // ... or at short range (vl53l5cx.md section 5)
 constexpr double kGlassNormalCos = 0.906;  // cos 25 deg: the front surface reflects ~4-8 %
@@ -71,6 +85,10 @@ void TofConfig::validate() const {
     fail("latency_s", "must be in [0, one frame period]");
   }
   if (!(max_range_m > 0.0)) fail("max_range_m", "must be > 0");
+  if (!(floor_fade_m > 0.0) || !std::isfinite(floor_fade_m)) fail("floor_fade_m", "must be > 0");
+  if (!(floor_row_correlation >= 0.0 && floor_row_correlation <= 1.0)) {
+    fail("floor_row_correlation", "must be in [0, 1]");
+  }
 }
 
 TofEmulator::TofEmulator(const TofConfig& config, std::uint64_t seed)
@@ -159,6 +177,13 @@ void TofEmulator::measure(const Scene& scene, const BodyPose& pose, std::span<co
   view_.build(scene, {origin.x, origin.y}, std::atan2(axis.y, axis.x), kViewHalfAngleRad,
               ray_reach_m, bodies);
   std::array<TargetAcc, kMaxTargetsPerZone> targets{};
+  // Floor returns come back together across a row, or not at all (the dataset): one shared
+  // normal per row and frame, mixed with each zone's own (a Gaussian copula keeps the rate).
+  const double row_share = config_.floor_row_correlation;
+  std::array<double, 8> row_normal{};
+  if (config_.realistic) {
+    for (int r = 0; r < n; ++r) row_normal[static_cast<std::size_t>(r)] = rng_.normal();
+  }
   for (int zone = 0; zone < n * n; ++zone) {
     int target_count = 0;
     for (int k = 0; k < per_zone; ++k) {
@@ -252,13 +277,24 @@ void TofEmulator::measure(const Scene& scene, const BodyPose& pose, std::span<co
     // returns about the same at any incidence), expressed as the distance at which a white
     // wall filling the zone would return as much.
     const double equivalent_m = chosen_m / std::sqrt(reflectivity(acc.material) * coverage);
-    // A surface seen at a grazing angle (the floor in the bottom rows, a wall alongside)
-    // spreads the return over a range of distances: the sigma and consistency checks fail more
-    // often. Calibrated on the dataset: at 0.33 m height the floor row is ~70 % valid.
+    // A surface seen at a grazing angle (a wall alongside) spreads the return over a range of
+    // distances: the sigma and consistency checks fail more often. The floor has its own
+    // model, fitted on the dataset (floor_validity).
     const double spread_m = acc.max_m - acc.min_m;
     const double spread_ratio = spread_m / std::max(chosen_m, 0.05);
-    const double grazing_factor = std::exp(-(spread_ratio * spread_ratio) / (0.45 * 0.45));
-    const bool valid = rng_.chance(validity_probability(equivalent_m) * grazing_factor);
+    bool valid = false;
+    if (acc.kind == TargetKind::kFloor) {
+      // A Gaussian copula: the row's shared draw mixed with the zone's own keeps each zone's
+      // rate and correlates the row.
+      const double p_floor =
+          floor_validity(chosen_m, spread_ratio, acc.material, config_.floor_fade_m);
+      const double latent = std::sqrt(row_share) * row_normal[static_cast<std::size_t>(zone / n)] +
+                            std::sqrt(1.0 - row_share) * rng_.normal();
+      valid = 0.5 * std::erfc(-latent / std::sqrt(2.0)) < p_floor;
+    } else {
+      valid = rng_.chance(validity_probability(equivalent_m) *
+                          std::exp(-(spread_ratio * spread_ratio) / (0.45 * 0.45)));
+    }
     const auto zs = static_cast<std::size_t>(zone);
     const double sigma_m = (0.0015 + 0.004 * chosen_m) * zone_sigma_scale_[zs] + 0.25 * spread_m;
     // The offset grows slowly with distance (a near-linear range-dependent bias).

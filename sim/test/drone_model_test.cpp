@@ -220,9 +220,9 @@ TEST(DroneModel, TracksBodyVelocityWithTheVelocityAndTiltLag) {
     if (t63 < 0.0 && v >= 0.632 * kStep) t63 = f.t() - t0;
     max_v = std::max(max_v, v);
   });
-  // Time constant near velocity_tau_s + tilt_tau_s (0.3 s); measured 0.25 s.
+  // Time constant near velocity_tau_s plus the attitude loop's lag (~0.1 s).
   EXPECT_GT(t63, p.velocity_tau_s);
-  EXPECT_LT(t63, p.velocity_tau_s + p.tilt_tau_s + 0.05);
+  EXPECT_LT(t63, p.velocity_tau_s + 0.15);
   // The cascade is slightly underdamped (zeta ~ 0.7): a few per cent of overshoot at most.
   EXPECT_LT(max_v, kStep * 1.06);
   EXPECT_NEAR(f.truth().velocity_mps.x, kStep, 1e-4);
@@ -240,13 +240,14 @@ TEST(DroneModel, AccelerationNeverExceedsTheTiltLimit) {
   EXPECT_NEAR(f.truth().velocity_mps.x, 3.0, 1e-3);
   f.fly(1.5, -1.0, 2.0, 0.0, kCruiseM, watch);  // reverse and sideways at once
   f.fly(2.0, 0.0, 0.0, 0.0, kCruiseM, watch);   // full brake
-  EXPECT_LE(max_a, p.max_accel_mps2 + 1e-9);
+  // The controller asks for at most the limit; the attitude loop overshoots it briefly.
+  EXPECT_LE(max_a, 1.15 * p.max_accel_mps2);
   EXPECT_GT(max_a, 0.95 * p.max_accel_mps2);  // and the limit is actually reached
   // A 3 m/s step needs about 3 / 3.6 s at the limit plus the lags: not there after 0.8 s.
   Flight g(p);
   ASSERT_GT(g.take_off(), 0.0);
   g.fly(0.8, 3.0);
-  EXPECT_LT(g.truth().velocity_mps.x, 2.6);
+  EXPECT_LT(g.truth().velocity_mps.x, 2.7);
   g.fly(1.2, 3.0);
   EXPECT_NEAR(g.truth().velocity_mps.x, 3.0, 0.05);
 }
@@ -299,7 +300,7 @@ TEST(DroneModel, TracksTheHeightSetpointWithTheVerticalSpeedLimit) {
   f.fly(3.0, 0.0, 0.0, 0.0, 1.2, [&] { max_vz = std::max(max_vz, f.truth().vz_mps); });
   EXPECT_NEAR(f.height(), 1.2, 1e-3);
   EXPECT_LE(max_vz, p.max_vz_mps + 1e-12);
-  EXPECT_NEAR(max_vz, p.max_vz_mps, 1e-9);  // a 0.6 m step saturates the climb rate
+  EXPECT_NEAR(max_vz, p.max_vz_mps, 0.01);  // a 0.6 m step saturates the climb rate
   double min_vz = 0.0;
   f.fly(3.0, 0.0, 0.0, 0.0, 0.3, [&] { min_vz = std::min(min_vz, f.truth().vz_mps); });
   EXPECT_NEAR(f.height(), 0.3, 1e-3);
@@ -313,14 +314,15 @@ TEST(DroneModel, PitchesNoseDownToAccelerateAndUpToBrake) {
   double max_pitch = 0.0, min_pitch = 0.0;
   f.fly(2.0, 2.0, 0.0, 0.0, kCruiseM,
         [&] { max_pitch = std::max(max_pitch, f.truth().pitch_rad); });
-  // Accelerating at the 3.6 m/s^2 limit: atan(3.6 / 9.81) = 20.1 deg, the firmware's limit.
+  // Accelerating at the 3.6 m/s^2 limit: atan(3.6 / 9.81) = 20.1 deg, the firmware's limit,
+  // which the attitude loop overshoots by about a tenth.
   EXPECT_GT(rad_to_deg(max_pitch), 15.0);
-  EXPECT_LT(rad_to_deg(max_pitch), 20.5);
+  EXPECT_LT(rad_to_deg(max_pitch), 20.1 * 1.15);
   EXPECT_NEAR(f.truth().pitch_rad, 0.0, deg_to_rad(0.5));  // level at constant speed
   f.fly(2.0, 0.0, 0.0, 0.0, kCruiseM,
         [&] { min_pitch = std::min(min_pitch, f.truth().pitch_rad); });
   EXPECT_LT(rad_to_deg(min_pitch), -15.0);
-  EXPECT_GT(rad_to_deg(min_pitch), -20.5);
+  EXPECT_GT(rad_to_deg(min_pitch), -20.1 * 1.15);
   EXPECT_NEAR(f.truth().roll_rad, 0.0, 1e-9);  // straight flight: no roll
 }
 
@@ -560,16 +562,20 @@ struct BrakeResult {
   double truth_speed_when_estimate_stopped = 0.0;
 };
 
+// The paper does not give the height of its braking run; at 1 m the flow sensor follows a brake
+// from 3 m/s (3 rad/s of ground motion plus the pitch rate), so this is the braking lag alone.
+constexpr double kBrakeRunHeightM = 1.0;
+
 BrakeResult brake_from(double speed_mps, bool near_wall) {
   Flight f;  // quiet: no drift, so the error is the braking error alone
-  EXPECT_GT(f.take_off(), 0.0);
-  f.fly(3.0, speed_mps);
+  EXPECT_GT(f.take_off(kBrakeRunHeightM), 0.0);
+  f.fly(3.0, speed_mps, 0.0, 0.0, kBrakeRunHeightM);
   EXPECT_NEAR(norm(f.truth().velocity_mps - f.model().estimated_velocity()), 0.0, 1e-12);
   BrakeResult r;
   const double t0 = f.t();
   bool stopped = false;
   f.fly(
-      5.0, 0.0, 0.0, 0.0, kCruiseM,
+      5.0, 0.0, 0.0, 0.0, kBrakeRunHeightM,
       [&] {
         const double e = norm(f.truth().velocity_mps - f.model().estimated_velocity());
         r.peak_error_mps = std::max(r.peak_error_mps, e);
@@ -605,6 +611,78 @@ TEST(DroneModel, HardBrakingLeavesAVelocityEstimateErrorThatDecays) {
   gentle.fly(2.0, 0.3);
   gentle.fly(3.0, 0.0);
   EXPECT_EQ(norm(gentle.model().estimate_error()), 0.0);
+}
+
+// --- loss of control while braking hard ----------------------------------------------------
+
+struct HardBrake {
+  double peak_tilt_deg = 0.0;    // beyond the 20 deg the controller asks for: overshoot
+  double peak_flow_rad_s = 0.0;  // apparent ground motion at the flow sensor
+  double saturated_s = 0.0;      // time the flow sensor could not follow
+  double peak_error_mps = 0.0;   // |truth - estimate|
+  double height_loss_m = 0.0;    // below the cruise height
+  double travel_after_brake_m = 0.0;
+};
+
+HardBrake hard_brake(double speed_mps, double height_m, double charge = 1.0) {
+  Flight f;
+  EXPECT_GT(f.take_off(height_m), 0.0);
+  f.model().set_state_of_charge(charge);
+  f.fly(4.0, speed_mps, 0.0, 0.0, height_m);
+  HardBrake r;
+  const double x0 = f.truth().position.x;
+  f.fly(3.0, 0.0, 0.0, 0.0, height_m, [&] {
+    r.peak_tilt_deg = std::max(r.peak_tilt_deg, rad_to_deg(norm(f.truth().tilt_rad)));
+    r.peak_flow_rad_s = std::max(r.peak_flow_rad_s, f.truth().flow_rad_s);
+    r.saturated_s += f.truth().flow_saturated ? kDt : 0.0;
+    r.peak_error_mps =
+        std::max(r.peak_error_mps, norm(f.truth().velocity_mps - f.model().estimated_velocity()));
+    r.height_loss_m = std::max(r.height_loss_m, height_m - f.height());
+  });
+  r.travel_after_brake_m = f.truth().position.x - x0;
+  return r;
+}
+
+TEST(DroneModel, AHardBrakeOvershootsTheTiltLimitAndSettles) {
+  const DroneParams p = quiet_params();
+  const HardBrake b = hard_brake(2.0, 0.6);
+  const double limit_deg = rad_to_deg(std::atan(p.max_accel_mps2 / 9.81));
+  EXPECT_GT(b.peak_tilt_deg, limit_deg + 1.0) << "the attitude loop overshoots";
+  EXPECT_LT(b.peak_tilt_deg, limit_deg * 1.3);
+  // A gentle step stays well inside the limit, and everything settles level.
+  Flight f(p);
+  ASSERT_GT(f.take_off(), 0.0);
+  f.fly(3.0, 0.3);
+  EXPECT_NEAR(f.truth().velocity_mps.x, 0.3, 1e-3);
+  EXPECT_NEAR(norm(f.truth().tilt_rad), 0.0, 1e-4);
+  EXPECT_NEAR(norm(f.truth().tilt_rate_rad_s), 0.0, 1e-3);
+}
+
+TEST(DroneModel, TheFlowSensorLosesTrackWhenTheGroundRushesPastAndTheDroneOverruns) {
+  // Translation over height plus the pitch-up rate: 2.5 m/s braking at 0.4 m is far past the
+  // PMW3901's 7.4 rad/s, 1 m/s at 0.6 m is well inside it.
+  const HardBrake low_fast = hard_brake(2.5, 0.4);
+  const HardBrake high_slow = hard_brake(1.0, 0.6);
+  EXPECT_GT(low_fast.peak_flow_rad_s, 7.4);
+  EXPECT_GT(low_fast.saturated_s, 0.02);
+  EXPECT_LT(high_slow.peak_flow_rad_s, 7.4);
+  EXPECT_EQ(high_slow.saturated_s, 0.0);
+  // What the sensor missed, the estimate missed: a far larger error than the braking lag
+  // alone, and the drone runs on further than the same brake higher up.
+  const HardBrake high_fast = hard_brake(2.5, 1.2);
+  EXPECT_EQ(high_fast.saturated_s, 0.0);
+  EXPECT_GT(low_fast.peak_error_mps, 2.0 * high_fast.peak_error_mps);
+  EXPECT_GT(low_fast.travel_after_brake_m, high_fast.travel_after_brake_m + 0.1);
+}
+
+TEST(DroneModel, AHardBrakeOnALowBatteryLosesHeight) {
+  // Full: 1.7 x the weight, plenty for 20-odd degrees. At 3.2 V only (3.2/4.05)^2 of it,
+  // 1.06: tilted past 19 deg, the thrust no longer holds the height.
+  const HardBrake full = hard_brake(2.0, 0.6, 1.0);
+  const HardBrake empty = hard_brake(2.0, 0.6, 0.0);
+  EXPECT_LT(full.height_loss_m, 0.01);
+  EXPECT_GT(empty.height_loss_m, 0.02);
+  EXPECT_LT(empty.height_loss_m, 0.3);
 }
 
 TEST(DroneModel, SteadyFlightEstimateAgreesWithTruthWithinTheDrift) {

@@ -3,6 +3,7 @@
 // Each assertion is a band stated in docs/simulator.md ("Validation against the paper"), with
 // the paper's figure beside it. Every test prints the measured table it judged.
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -115,8 +116,8 @@ TEST(PaperValidation, MazeFlownForMoreThanSixMinutesAtAboutHalfAMetrePerSecond) 
   }
 }
 
-// Paper: 20 flights per speed in an 11 m x 6 m meeting room: 100/80/40/10 % crash-free at
-// 0.5/1/1.5/2 m/s; "almost all crashes are due to highly reflective obstacles".
+// Paper: 20 flights per speed in an 11 m x 6 m meeting room at 0.4 m: 100/80/40/10 %
+// crash-free at 0.5/1/1.5/2 m/s; "almost all crashes are due to highly reflective obstacles".
 TEST(PaperValidation, OfficeCrashFreeRateFallsWithSpeedAndCrashesAreMostlyReflective) {
   const World world = load_world("office");
   SweepOptions options;
@@ -136,12 +137,16 @@ TEST(PaperValidation, OfficeCrashFreeRateFallsWithSpeedAndCrashesAreMostlyReflec
     }
     std::printf("\n");
   }
-  EXPECT_GE(rows[0].crash_free_rate, 0.9);
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    EXPECT_LE(rows[i].crash_free_rate, rows[i - 1].crash_free_rate + 0.1)
-        << "vmax " << rows[i].vmax_mps;
+  // The calibration target is the paper's figure within 15 points at 100 flights per speed
+  // (docs/simulator.md); 20 flights spread by about 10 more.
+  constexpr std::array<double, 4> kPaper{1.0, 0.8, 0.4, 0.1};
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_NEAR(rows[i].crash_free_rate, kPaper[i], 0.25) << "vmax " << rows[i].vmax_mps;
+    if (i > 0) {
+      EXPECT_LE(rows[i].crash_free_rate, rows[i - 1].crash_free_rate + 0.1)
+          << "vmax " << rows[i].vmax_mps;
+    }
   }
-  EXPECT_LE(rows[3].crash_free_rate, rows[0].crash_free_rate - 0.25);
   ASSERT_GT(crashes, 0);
   EXPECT_GE(2 * reflective, crashes) << reflective << " of " << crashes << " on metal or glass";
 }

@@ -607,6 +607,58 @@ TEST(TofRealistic, ValidityAgainstDistanceAndSurface) {
   EXPECT_LT(share(1.8, Material::kBlack), 0.5);
 }
 
+// The floor as the dataset sees it (docs/simulator.md): a zone on it is valid with about
+// e^(-d / 1 m), and the zones of a row come back together or not at all.
+TEST(TofRealistic, TheFloorFadesWithDistanceAndARowComesBackTogether) {
+  World w;
+  w.floor_z_m = 0.0;
+  w.floor_material = Material::kBrown;
+  const Scene scene(w);
+  auto floor_rows = [&](double height_m, double row_correlation, std::array<double, 8>* share,
+                        double* whole_row_share) {
+    TofConfig config;
+    config.floor_row_correlation = row_correlation;
+    TofEmulator tof(config, 11);
+    constexpr int kFrames = 400;
+    std::array<int, 8> valid_zones{};
+    int all_or_none = 0;
+    for (int f = 0; f < kFrames; ++f) {
+      const idl::DepthFrame frame = measure(&tof, scene, pose_at(0.0, 0.0, height_m));
+      int row6 = 0;
+      for (int row = 0; row < 8; ++row) {
+        for (int col = 0; col < 8; ++col) {
+          if (!valid(frame, row * 8 + col)) continue;
+          ++valid_zones[static_cast<std::size_t>(row)];
+          row6 += row == 6 ? 1 : 0;
+        }
+      }
+      all_or_none += (row6 == 0 || row6 == 8) ? 1 : 0;
+    }
+    for (std::size_t r = 0; r < 8; ++r) (*share)[r] = valid_zones[r] / (8.0 * kFrames);
+    *whole_row_share = static_cast<double>(all_or_none) / kFrames;
+  };
+  std::array<double, 8> share{};
+  double together = 0.0;
+  floor_rows(0.4, 0.8, &share, &together);
+  for (int row = 5; row < 8; ++row) {
+    int hits = 0;
+    const double d = floor_perpendicular(row, 3, 0.4, &hits);
+    // The fitted fade, less a little for the grazing angle of the farther rows.
+    EXPECT_LT(share[static_cast<std::size_t>(row)], std::exp(-d) + 0.08) << "row " << row;
+    EXPECT_GT(share[static_cast<std::size_t>(row)], 0.6 * std::exp(-d) - 0.05) << "row " << row;
+  }
+  EXPECT_LT(share[5], share[6]);
+  EXPECT_LT(share[6], share[7]);
+  EXPECT_LT(share[5], 0.2) << "the floor 2.6 m away is hardly ever seen (a wall would be)";
+  // Row 6 (the floor at about 1 m): all eight zones alike far more often than independent
+  // draws at the same rate allow.
+  std::array<double, 8> independent_share{};
+  double independent = 0.0;
+  floor_rows(0.4, 0.0, &independent_share, &independent);
+  EXPECT_NEAR(independent_share[6], share[6], 0.08) << "the correlation keeps the rate";
+  EXPECT_GT(together, independent + 0.2);
+}
+
 TEST(TofRealistic, ErrorAndNoiseAtOneMetre) {
   const World w = wall_world(1.0);
   const Scene scene(w);

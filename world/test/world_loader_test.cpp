@@ -1523,7 +1523,7 @@ class PipeWorld : public testing::TestWithParam<int> {};
 TEST_P(PipeWorld, InnerWidthLengthAndExit) {
   const int width_cm = GetParam();
   const World w = load_world("pipe-" + std::to_string(width_cm));
-  ASSERT_EQ(w.obstacles.size(), 2u);
+  ASSERT_EQ(w.obstacles.size(), 3u);  // two side walls and the roof
   const Aabb left = bounds_of(w.obstacles[0].polygon);
   const Aabb right = bounds_of(w.obstacles[1].polygon);
   EXPECT_NEAR(left.min.y - right.max.y, width_cm / 100.0, 1e-9);
@@ -1532,9 +1532,16 @@ TEST_P(PipeWorld, InnerWidthLengthAndExit) {
     const Aabb b = bounds_of(o.polygon);
     EXPECT_NEAR(b.min.x, 1.0, 1e-9);
     EXPECT_NEAR(b.max.x - b.min.x, 4.0, 1e-9);
-    EXPECT_DOUBLE_EQ(o.z_max_m - o.z_min_m, 1.2);
     EXPECT_EQ(o.material, Material::kBrown);
   }
+  EXPECT_DOUBLE_EQ(w.obstacles[0].z_max_m - w.obstacles[0].z_min_m, 1.2);
+  EXPECT_DOUBLE_EQ(w.obstacles[1].z_max_m - w.obstacles[1].z_min_m, 1.2);
+  // The roof lies on the walls and covers the pipe from wall to wall.
+  const Obstacle& roof = w.obstacles[2];
+  EXPECT_DOUBLE_EQ(roof.z_min_m, 1.2);
+  const Aabb top = bounds_of(roof.polygon);
+  EXPECT_LE(top.min.y, right.min.y + 1e-9);
+  EXPECT_GE(top.max.y, left.max.y - 1e-9);
   ASSERT_EQ(w.spawns.size(), 1u);
   EXPECT_EQ(w.spawns[0].position, (Vec2{0, 0}));  // 1 m before the entrance
   EXPECT_EQ(w.spawns[0].yaw_deg, 0.0);
@@ -1694,7 +1701,7 @@ TEST(BundledWorlds, Office) {
   EXPECT_GE(w.spawns.size(), 6u);
   for (const Spawn& s : w.spawns) EXPECT_TRUE(point_in_polygon(s.position, room->polygon));
   EXPECT_DOUBLE_EQ(w.run.vmax_mps, 1.0);
-  EXPECT_DOUBLE_EQ(w.run.cruise_height_m, 0.6);  // the firmware default, see docs/simulator.md
+  EXPECT_DOUBLE_EQ(w.run.cruise_height_m, 0.4);  // the paper's
   EXPECT_DOUBLE_EQ(w.run.duration_s, 480.0);
   EXPECT_DOUBLE_EQ(w.run.spawn_jitter_m, 0.15);
   EXPECT_DOUBLE_EQ(w.run.spawn_yaw_jitter_deg, 180.0);

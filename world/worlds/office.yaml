@@ -6,11 +6,10 @@ name: office
 description: >-
   Reliability in a real-world scenario (Müller et al., T-RO 2023, Results): an 11 m x 6 m
   meeting room with 7 tables, 14 chairs pushed in (chromed legs or columns, invisible to the
-  ToF except near normal incidence or below 0.5 m), a jacket rack, floor lamps and an easel on
-  thin chromed stands, a projector cabinet, closed doors and a glass door; two people pass
-  through now and then. The paper flew 20 flights for each vmax of 0.5, 1.0, 1.5 and 2.0 m/s
-  (100, 80, 40 and 10 % crash-free) at 0.4 m; this world flies at the firmware's 0.6 m
-  (docs/simulator.md explains why).
+  ToF except near normal incidence or below 0.5 m), a jacket rack, floor lamps on thin chromed
+  stands, a projector cabinet, closed doors and a glass door; two people pass through now and
+  then. The paper flew 20 flights for each vmax of 0.5, 1.0, 1.5 and 2.0 m/s (100, 80, 40 and
+  10 % crash-free) at 0.4 m, as this world does.
 floor_z_m: 0.0
 ceiling_z_m: 2.6
 floor_material: brown
@@ -18,7 +17,7 @@ ceiling_material: white
 run:
   vmax_mps: 1.0
   steering: true
-  cruise_height_m: 0.6
+  cruise_height_m: 0.4
   duration_s: 480
   spawn_jitter_m: 0.15
   spawn_yaw_jitter_deg: 180
@@ -155,18 +154,14 @@ obstacles:
   - {name: rack-base, cylinder: {center: [0.5, 0.5], radius: 0.25}, z: [0, 0.03], material: black}
   - {name: rack-coat-black, box: {center: [0.5, 0.4], size: [0.5, 0.2]}, z: [0.9, 1.6], material: black}
   - {name: rack-coat-brown, box: {center: [0.5, 0.6], size: [0.45, 0.2]}, z: [1, 1.6], material: brown}
-  # Thin chromed stands that the ToF sees only when close: two floor lamps and a flip-chart
-  # easel (three legs), all taller than the flight height.
+  # Thin chromed stands that the ToF sees only when close: two floor lamps, taller than the
+  # flight height.
   - {name: lamp-1-pole, cylinder: {center: [3.9, 5.55], radius: 0.012}, z: [0, 1.6], material: metal}
   - {name: lamp-1-base, cylinder: {center: [3.9, 5.55], radius: 0.15}, z: [0, 0.03], material: black}
   - {name: lamp-1-shade, cylinder: {center: [3.9, 5.55], radius: 0.2}, z: [1.6, 1.85], material: white}
   - {name: lamp-2-pole, cylinder: {center: [10.5, 0.45], radius: 0.012}, z: [0, 1.6], material: metal}
   - {name: lamp-2-base, cylinder: {center: [10.5, 0.45], radius: 0.15}, z: [0, 0.03], material: black}
   - {name: lamp-2-shade, cylinder: {center: [10.5, 0.45], radius: 0.2}, z: [1.6, 1.85], material: white}
-  - {name: easel-leg-1, cylinder: {center: [7.6, 5.55], radius: 0.01}, z: [0, 1.8], material: metal}
-  - {name: easel-leg-2, cylinder: {center: [8.2, 5.55], radius: 0.01}, z: [0, 1.8], material: metal}
-  - {name: easel-leg-3, cylinder: {center: [7.9, 5.85], radius: 0.01}, z: [0, 1.8], material: metal}
-  - {name: easel-pad, box: {center: [7.9, 5.5], size: [0.7, 0.03]}, z: [1.0, 1.8], material: white}
   # Projector cabinet in the north-east corner, the projector on top.
   - {name: projector-cabinet, box: {center: [10.6, 5.65], size: [0.8, 0.7]}, z: [0, 1], material: brown}
   - {name: projector, box: {center: [10.6, 5.6], size: [0.35, 0.3]}, z: [1, 1.12], material: black}

@@ -3,9 +3,9 @@
 format: tofpilot-world/1
 name: pipe-55
 description: >-
-  Narrow pipe (Müller et al., T-RO 2023, Results): two 4 m long, 1.2 m tall cardboard side
-  walls with 0.55 m between their inner faces and no roof; the drone takes off 1.0 m before
-  the entrance, centred and facing along the pipe. The paper passed 3/3 trials at 0.75 m,
+  Narrow pipe (Müller et al., T-RO 2023, Results): a 4 m long cardboard tunnel, two 1.2 m
+  tall side walls 0.55 m apart (inner faces) under a cardboard roof; the drone takes off
+  1.0 m before the entrance, centred and facing along the pipe. The paper passed 3/3 trials at 0.75 m,
   1/3 at 0.65 m and 0/3 at 0.55 m. Success = reaching region exit.
 floor_z_m: 0.0
 floor_material: brown
@@ -26,6 +26,11 @@ obstacles:
   - name: right-wall
     wall: {from: [1.0, -0.3], to: [5.0, -0.3], thickness: 0.05}
     z: [0.0, 1.2]
+    material: brown
+  # A pipe is closed: the roof is what the top rows see inside it.
+  - name: roof
+    box: {center: [3.0, 0.0], size: [4.0, 0.65]}
+    z: [1.2, 1.23]
     material: brown
 spawns:
   - position: [0.0, 0.0]

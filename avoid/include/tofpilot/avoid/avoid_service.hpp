@@ -31,6 +31,10 @@ struct SwarmGuardConfig {
   float yield_yaw_rate_dps = 90.0f;   ///< turn away from a drone ahead (both turn right head-on)
   /// No turn toward a side of the frame with a valid target closer than this.
   float turn_clearance_m = 0.5f;
+  /// Centre to centre: two drones closer than this (stopped side by side, say, with the hover
+  /// drift bringing them together) back apart, at up to back_off_mps.
+  float personal_space_m = 0.35f;
+  float back_off_mps = 0.1f;
 };
 
 struct AvoidServiceConfig {

@@ -27,8 +27,30 @@ struct DroneParams {
   double body_radius_m = 0.065;  ///< propeller tips: 92 mm motor diagonal + props
   double body_half_height_m = 0.03;
   double velocity_tau_s = 0.2;  ///< horizontal velocity response
-  double max_accel_mps2 = 3.6;  ///< tilt-limited: the velocity controller's 20 deg limit
-  double tilt_tau_s = 0.1;      ///< attitude response: acceleration lags its command
+  /// Tilt the velocity controller may command: the firmware's 20 deg roll/pitch limit
+  /// (tan 20 deg x g). The attitude loop overshoots it briefly.
+  double max_accel_mps2 = 3.6;
+  // Attitude loop: second order toward the commanded tilt. Underdamped like the Crazyflie's
+  // attitude PID: a sudden brake overshoots the tilt limit and pitches fast, which is what
+  // the flow sensor below cannot follow.
+  double attitude_natural_rad_s = 18.0;
+  double attitude_damping = 0.6;
+  /// Most thrust over the weight with a full battery (4.05 V loaded): about 60 g of thrust
+  /// for the 35 g set-up. It falls with the square of the battery voltage (1.06 at the 3.2 V
+  /// landing point). Tilted, only cos(tilt) of it holds the height: a hard brake late in a
+  /// flight loses height.
+  double thrust_to_weight = 1.7;
+  double vz_tau_s = 0.05;  ///< the thrust loop's vertical-speed response
+  // Flow deck: the optical-flow chip loses track beyond its rate limit; the apparent ground
+  // motion is the translation over the height plus the body's rotation, which add up while
+  // braking (nose up while flying forward). What it misses, the estimate misses.
+  double flow_max_rad_s = 7.4;  ///< PMW3901 limit
+  /// Beyond the limit the chip's frame-to-frame match degrades; at this multiple of the
+  /// limit it reports no motion at all (the estimate then decays toward standing still).
+  double flow_lost_ratio = 1.5;
+  double flow_fusion_tau_s = 0.1;  ///< how fast the estimator follows the flow it is given
+  /// Share of the missed flow that reaches the estimate (less with absolute positions fused).
+  double flow_error_share = 1.0;
   double yaw_rate_tau_s = 0.08;
   double height_tau_s = 0.3;
   double max_vz_mps = 1.0;
@@ -89,6 +111,12 @@ struct DroneTruth {
   double pitch_rad = 0.0;  ///< nose down positive
   double roll_rad = 0.0;   ///< right side down positive
   Vec2 accel_mps2{};       ///< world frame, last step
+  /// Tilt as the angles that accelerate the body along world x and y, and their rates.
+  Vec2 tilt_rad{};
+  Vec2 tilt_rate_rad_s{};
+  /// Apparent ground motion seen by the flow sensor, and whether it exceeded the sensor.
+  double flow_rad_s = 0.0;
+  bool flow_saturated = false;
 };
 
 class DroneModel {
@@ -151,6 +179,12 @@ class DroneModel {
   /// Advances take-off, the watchdogs and landing; false when the motors just stopped.
   bool advance_phase(double dt_s, double now_s, Demand* demand) noexcept;
   void fly(double dt_s, const Demand& demand, bool near_wall) noexcept;
+  /// The attitude loop toward the tilt that gives accel_cmd; returns the horizontal
+  /// acceleration, and sets the vertical one the remaining thrust allows.
+  Vec2 tilt_toward(Vec2 accel_cmd, double dt_s) noexcept;
+  void track_height(double dt_s) noexcept;
+  /// Estimate errors: the lag after hard braking and what a saturated flow sensor misses.
+  void update_estimate_error(Vec2 accel, double dt_s, bool near_wall) noexcept;
   DroneParams p_;
   Rng rng_;
   double floor_z_m_;
@@ -163,6 +197,7 @@ class DroneModel {
   double last_setpoint_s_ = 0.0;
   Vec2 estimate_error_{};
   Vec2 drift_mps_{};
+  double vertical_accel_mps2_ = 0.0;  // set by tilt_toward, integrated by track_height
   Vec2 est_position_{};
   double charge_ = 1.0;  // 1 full .. 0 at the low-voltage point under hover load
   double fall_height_m_ = 0.0;

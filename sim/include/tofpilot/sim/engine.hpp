@@ -98,6 +98,10 @@ struct FlightSummary {
   double distance_estimate_m = 0.0;  ///< from the drone's own estimate (the paper's measure)
   double mean_speed_mps = 0.0;
   double max_speed_mps = 0.0;
+  /// Time the flow sensor could not follow the ground (hard braking fast and low): its
+  /// velocity estimate was wrong then.
+  double flow_lost_s = 0.0;
+  double max_tilt_deg = 0.0;     ///< the body's largest tilt (the attitude loop overshoots 20 deg)
   double min_clearance_m = 0.0;  ///< closest approach of the body to anything (<= 0: contact)
   /// Braking runs: the closest distance from the sensor to what is ahead, from the first stop
   /// (speed < 0.1 m/s after > 0.5 m/s) until 2 s later (braking and settling); nullopt if the

@@ -34,6 +34,12 @@ struct TofConfig {
   bool transpose = false;
   /// false: ideal sensor (exact perpendicular distance, status 5 wherever a target is hit).
   bool realistic = true;
+  /// Floor returns, fitted on the dataset: a zone on a brown floor at d metres is valid with
+  /// probability e^(-d / floor_fade_m) (records range from 0.3 to 1.7 m), ...
+  double floor_fade_m = 1.0;
+  /// ... and the zones of one row come back together or not at all: the share of each
+  /// zone's draw that is common to its row (0 independent, 1 the whole row alike).
+  double floor_row_correlation = 0.8;
 
   /// Throws ConfigError naming the field for an impossible configuration.
   void validate() const;
