@@ -46,7 +46,9 @@ double floor_validity(double distance_m, double spread_ratio, Material material,
 }
 
 constexpr double kMetalNormalCos = 0.978;  // cos 12 deg: polished metal returns only near normal
-constexpr double kMetalCloseM = 0.5;       // ... or at short range (vl53l5cx.md section 5)
+// ... or at short range: "below about 0.5 m" (vl53l5cx.md section 5); 0.45 m calibrated on
+// the paper's office figure together with the flow deck's limit (docs/simulator.md).
+constexpr double kMetalCloseM = 0.45;
 constexpr double kGlassNormalCos = 0.906;  // cos 25 deg: the front surface reflects ~4-8 %
 constexpr double kGlassCloseM = 0.3;       // ... and close up (smudges, frame reflections)
 constexpr int kMaxGlassPanes = 4;          // panes one ray is followed through

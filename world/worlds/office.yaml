@@ -6,7 +6,7 @@ name: office
 description: >-
   Reliability in a real-world scenario (Müller et al., T-RO 2023, Results): an 11 m x 6 m
   meeting room with 7 tables, 14 chairs pushed in (chromed legs or columns, invisible to the
-  ToF except near normal incidence or below 0.5 m), a jacket rack, floor lamps on thin chromed
+  ToF except near normal incidence or below about 0.5 m), a jacket rack, floor lamps on thin chromed
   stands, a projector cabinet, closed doors and a glass door; two people pass through now and
   then. The paper flew 20 flights for each vmax of 0.5, 1.0, 1.5 and 2.0 m/s (100, 80, 40 and
   10 % crash-free) at 0.4 m, as this world does.
