@@ -4,9 +4,11 @@
 add_library(tofpilot_onboard STATIC
   src/avoidance_core.cpp
   src/features.cpp
+  src/obstacle_memory.cpp
   src/paper_policy.cpp
   src/setpoint_shaper.cpp
-  src/supervisor.cpp)
+  src/supervisor.cpp
+  src/tofpilot_policy.cpp)
 add_library(tofpilot::onboard ALIAS tofpilot_onboard)
 target_include_directories(tofpilot_onboard PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

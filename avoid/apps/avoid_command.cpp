@@ -72,11 +72,12 @@ int run_avoid(const AvoidArgs& a) {
   options.service.auto_takeoff = a.auto_takeoff;
   options.service.ack_every_frame = a.lockstep;
   options.service.swarm.enabled = a.swarm_guard == "on";
+  (void)parse_policy(a.policy, &options.service.policy);  // checked by the option
   host::catch_stop_signals();
   try {
     AvoidParticipant participant(options, &std::cerr);
-    std::cerr << "tofpilot avoid: " << a.dds.describe() << ", drones " << a.drones
-              << (a.lockstep ? ", lockstep acks" : "") << ", sender "
+    std::cerr << "tofpilot avoid: " << a.dds.describe() << ", policy " << a.policy << ", drones "
+              << a.drones << (a.lockstep ? ", lockstep acks" : "") << ", sender "
               << sender_hex(participant.service().config().sender) << "\n";
     participant.run(g_stop);
     std::cerr << "tofpilot avoid: stopped after " << participant.frames_handled()
@@ -100,8 +101,10 @@ void add_avoid_command(CLI::App& app, int* exit_code) {
       "All traffic stays on 127.0.0.1 unless --network lan is given.");
   cmd->add_option("--drones", args->drones, "all, or a comma-separated list of drone ids")
       ->capture_default_str();
-  cmd->add_option("--policy", args->policy, "Avoidance policy")
-      ->check(CLI::IsMember({"paper"}))
+  cmd->add_option("--policy", args->policy,
+                  "paper: the paper's decision tree, frame-exact; tofpilot: remembers what it "
+                  "saw, flies at a speed it can stop at (docs/onboard.md)")
+      ->check(CLI::IsMember({"paper", "tofpilot"}))
       ->capture_default_str();
   dds::add_dds_options(cmd, &args->dds);
   cmd->add_option("--vmax", args->vmax, "Maximum forward speed in m/s")

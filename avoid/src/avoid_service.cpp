@@ -34,11 +34,31 @@ AvoidService::AvoidService(const AvoidServiceConfig& config)
           std::llround(config.frame_timeout_periods *
                        static_cast<double>(config.params.frame_period_s) * 1e9))) {
   config_.params = with_timer(config_.params, config_.flight_time_s);
+  config_.tofpilot.max_vx_mps = config_.params.max_vx_mps;
+  config_.tofpilot.cruise_height_m = config_.params.default_height_m;
+  config_.tofpilot.frame_period_s = config_.params.frame_period_s;
+}
+
+const char* to_string(Policy policy) noexcept {
+  return policy == Policy::kTofpilot ? "tofpilot" : "paper";
+}
+
+bool parse_policy(const std::string& name, Policy* out) noexcept {
+  if (name == "paper") {
+    *out = Policy::kPaper;
+  } else if (name == "tofpilot") {
+    *out = Policy::kTofpilot;
+  } else {
+    return false;
+  }
+  return true;
 }
 
 AvoidService::Drone& AvoidService::drone(std::uint16_t id) {
   auto it = drones_.find(id);
-  if (it == drones_.end()) it = drones_.emplace(id, std::make_unique<Drone>(config_.params)).first;
+  if (it == drones_.end()) {
+    it = drones_.emplace(id, std::make_unique<Drone>(config_.params, config_.tofpilot)).first;
+  }
   return *it->second;
 }
 
@@ -164,9 +184,28 @@ bool AvoidService::apply_swarm_guard(const idl::DepthFrame& frame, idl::Command*
   return true;
 }
 
+void AvoidService::update_motion(Drone& d, const idl::DroneState& state) {
+  onboard::MotionEstimate& m = d.motion;
+  m.vx_mps = state.body_velocity_mps[0];
+  m.vy_mps = state.body_velocity_mps[1];
+  m.height_m = state.position_m[2];
+  m.pitch_deg = state.pitch_deg;
+  // The state carries the yaw, not its rate: the rate from two estimates.
+  if (d.has_state && state.stamp_ns > d.last_state_ns) {
+    float turned_deg = state.yaw_deg - d.last_yaw_deg;
+    if (turned_deg > 180.0f) turned_deg -= 360.0f;
+    if (turned_deg < -180.0f) turned_deg += 360.0f;
+    m.yaw_rate_dps = turned_deg / (static_cast<float>(state.stamp_ns - d.last_state_ns) * 1e-9f);
+  }
+  d.last_yaw_deg = state.yaw_deg;
+  d.last_state_ns = state.stamp_ns;
+  d.has_state = true;
+}
+
 void AvoidService::on_state(const idl::DroneState& state, AvoidOutput* out) {
   observe_state(state);
   Drone& d = drone(state.drone_id);
+  update_motion(d, state);
   const bool was_flying = d.flying;
   d.flying = state.flight_mode == idl::FlightMode::kFlying;
   d.battery_v = state.battery_v;
@@ -265,17 +304,18 @@ void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
     return;
   }
   if (action != onboard::SupervisorAction::kFly) return;
-  onboard::FrameDecision decision;
-  d.core.step(to_core_frame(frame), &decision);
-  ++d.stats.frames;
-  ++d.stats.branch_frames[static_cast<std::size_t>(decision.command.branch)];
-  if (decision.command.dead_end) ++d.stats.dead_end_frames;
-
   idl::Command c = command(d, frame.drone_id, idl::CommandMode::kVelocity, frame.drone_stamp_ns);
-  c.vx_mps = decision.setpoint.vx_mps;
-  c.vy_mps = decision.setpoint.vy_mps;
-  c.yaw_rate_dps = config_.steering ? decision.setpoint.yaw_rate_dps : 0.0f;
-  c.z_m = decision.setpoint.z_m;
+  idl::AvoidanceDecision m{};
+  m.drone_id = frame.drone_id;
+  m.frame_seq = frame.seq;
+  m.stamp_ns = frame.drone_stamp_ns;
+  ++d.stats.frames;
+  if (config_.policy == Policy::kTofpilot) {
+    decide_tofpilot(d, frame, &c, &m);
+  } else {
+    decide_paper(d, frame, &c, &m);
+  }
+  if (!config_.steering) c.yaw_rate_dps = 0.0f;
   if (apply_swarm_guard(frame, &c)) ++d.stats.guard_frames;
   if (config_.swarm.enabled && flies_blind(frame.drone_id)) {
     ++d.stats.blind_frames;
@@ -292,35 +332,63 @@ void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
   }
   d.hold_z_m = c.z_m;
   out->commands.push_back(c);
-
-  idl::AvoidanceDecision m{};
-  m.drone_id = frame.drone_id;
-  m.branch = static_cast<idl::DecisionBranch>(decision.command.branch);
-  m.group_count = decision.features.group_count;
-  m.has_target = decision.features.has_target;
-  m.dead_end = decision.command.dead_end;
-  if (decision.features.has_target) {
-    const onboard::ZoneGroup& t = decision.features.target;
-    m.target_pixels = t.pixel_count;
-    m.target_top_row = t.top_row;
-    m.target_bottom_row = t.bottom_row;
-    m.target_left_col = t.left_col;
-    m.target_right_col = t.right_col;
-    m.target_min_distance_mm = t.min_distance_mm;
-    m.target_mean_row = t.mean_row;
-    m.target_mean_col = t.mean_col;
-  }
-  m.frame_seq = frame.seq;
-  m.stamp_ns = frame.drone_stamp_ns;
-  m.cmd_vx = decision.command.vx;
-  m.cmd_vz = decision.command.vz;
-  m.cmd_turn_raw = decision.command.turn_raw;
-  m.cmd_turn_out = decision.command.turn_out;
   m.sp_vx_mps = c.vx_mps;
   m.sp_vy_mps = c.vy_mps;
   m.sp_z_m = c.z_m;
   m.sp_yaw_rate_dps = c.yaw_rate_dps;
   out->decisions.push_back(m);
+}
+
+void AvoidService::decide_paper(Drone& d, const idl::DepthFrame& frame, idl::Command* c,
+                                idl::AvoidanceDecision* m) {
+  onboard::FrameDecision decision;
+  d.core.step(to_core_frame(frame), &decision);
+  ++d.stats.branch_frames[static_cast<std::size_t>(decision.command.branch)];
+  if (decision.command.dead_end) ++d.stats.dead_end_frames;
+  c->vx_mps = decision.setpoint.vx_mps;
+  c->vy_mps = decision.setpoint.vy_mps;
+  c->yaw_rate_dps = decision.setpoint.yaw_rate_dps;
+  c->z_m = decision.setpoint.z_m;
+  m->branch = static_cast<idl::DecisionBranch>(decision.command.branch);
+  m->group_count = decision.features.group_count;
+  m->has_target = decision.features.has_target;
+  m->dead_end = decision.command.dead_end;
+  if (decision.features.has_target) {
+    const onboard::ZoneGroup& t = decision.features.target;
+    m->target_pixels = t.pixel_count;
+    m->target_top_row = t.top_row;
+    m->target_bottom_row = t.bottom_row;
+    m->target_left_col = t.left_col;
+    m->target_right_col = t.right_col;
+    m->target_min_distance_mm = t.min_distance_mm;
+    m->target_mean_row = t.mean_row;
+    m->target_mean_col = t.mean_col;
+  }
+  m->cmd_vx = decision.command.vx;
+  m->cmd_vz = decision.command.vz;
+  m->cmd_turn_raw = decision.command.turn_raw;
+  m->cmd_turn_out = decision.command.turn_out;
+}
+
+void AvoidService::decide_tofpilot(Drone& d, const idl::DepthFrame& frame, idl::Command* c,
+                                   idl::AvoidanceDecision* m) {
+  onboard::TofpilotDecision decision;
+  d.tofpilot.decide(to_core_frame(frame), d.motion, &decision);
+  c->vx_mps = decision.setpoint.vx_mps;
+  c->vy_mps = decision.setpoint.vy_mps;
+  c->yaw_rate_dps = decision.setpoint.yaw_rate_dps;
+  c->z_m = decision.setpoint.z_m;
+  // The decision message's tree fields mean nothing here; the free distance ahead and the
+  // chosen heading go where the paper's target distance and turn do.
+  const float ahead_mm = decision.free_m[6] * 1000.0f;
+  m->has_target = decision.free_m[6] < d.tofpilot.params().lookahead_m;
+  m->target_min_distance_mm = static_cast<std::int16_t>(ahead_mm < 32767.0f ? ahead_mm : 32767.0f);
+  m->dead_end = decision.turning_on_spot;
+  m->cmd_vx = d.tofpilot.params().max_vx_mps > 0.0f
+                  ? decision.speed_limit_mps / d.tofpilot.params().max_vx_mps
+                  : 0.0f;
+  m->cmd_turn_raw = static_cast<float>(decision.chosen);
+  m->cmd_turn_out = static_cast<float>(decision.chosen);
 }
 
 void AvoidService::on_command(const idl::Command& command, AvoidOutput* out) {
@@ -376,6 +444,7 @@ void AvoidService::on_command(const idl::Command& command, AvoidOutput* out) {
     case idl::CommandMode::kTakeOff:
       // A new flight: the core starts as right after take-off.
       d.core.reset();
+      d.tofpilot.reset();
       d.supervisor.reset();
       d.silenced = false;
       d.landing_sent = false;

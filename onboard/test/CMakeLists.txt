@@ -4,5 +4,7 @@ tofpilot_add_test(SRC features_test.cpp LINKLIBS tofpilot::onboard tofpilot_onbo
 tofpilot_add_test(SRC paper_policy_test.cpp LINKLIBS tofpilot::onboard)
 tofpilot_add_test(SRC setpoint_shaper_test.cpp LINKLIBS tofpilot::onboard)
 tofpilot_add_test(SRC supervisor_test.cpp LINKLIBS tofpilot::onboard)
+tofpilot_add_test(SRC obstacle_memory_test.cpp LINKLIBS tofpilot::onboard)
+tofpilot_add_test(SRC tofpilot_policy_test.cpp LINKLIBS tofpilot::onboard)
 tofpilot_add_test(SRC core_no_alloc_test.cpp LINKLIBS tofpilot::dataset tofpilot::testing)
 tofpilot_count_malloc(onboard_core_no_alloc_test)

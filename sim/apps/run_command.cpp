@@ -32,6 +32,7 @@ struct RunArgs {
   std::string steering = "world";
   std::string positioning = "world";
   std::string swarm_guard = "on";
+  std::string policy = "paper";
   std::string plot;
   std::string colour_by = "speed";
   bool json = false;
@@ -50,6 +51,7 @@ int run_run(const RunArgs& a) {
   if (a.steering != "world") options.steering = a.steering == "on";
   if (a.positioning != "world") options.absolute_positioning = a.positioning == "absolute";
   options.swarm_guard = a.swarm_guard == "on";
+  (void)avoid::parse_policy(a.policy, &options.policy);  // checked by the option
   options.seed = a.seed;
   options.drones = a.drones;
   options.realistic_sensor = !a.ideal_sensor;
@@ -96,7 +98,7 @@ void add_run_command(CLI::App* sim, int* exit_code) {
   auto run_args = std::make_shared<RunArgs>();
   CLI::App* run = sim->add_subcommand(
       "run",
-      "Fly drones in a world with the paper policy and print a summary per drone.\n"
+      "Fly drones in a world (the paper policy, or --policy tofpilot); a summary per drone.\n"
       "Worlds: a bundled name (see 'tofpilot sim worlds') or a YAML file (docs/world-format.md).");
   run->add_option("--world", run_args->world, "World name or YAML file")->required();
   run->add_option("--vmax", run_args->vmax, "Maximum forward speed in m/s (default: the world's)")
@@ -123,6 +125,11 @@ void add_run_command(CLI::App* sim, int* exit_code) {
                   "on: drones keep apart using each other's reported positions; off: the paper "
                   "policy alone")
       ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  run->add_option("--policy", run_args->policy,
+                  "paper: the paper's decision tree, frame-exact; tofpilot: remembers what it "
+                  "saw, flies at a speed it can stop at (docs/onboard.md)")
+      ->check(CLI::IsMember({"paper", "tofpilot"}))
       ->capture_default_str();
   run->add_option("--plot", run_args->plot, "Write an SVG floor plan with the trajectories");
   run->add_option("--colour-by", run_args->colour_by,

@@ -37,6 +37,7 @@ struct SweepArgs {
   int jobs = 1;
   std::uint64_t seed = 7;
   double duration = std::numeric_limits<double>::quiet_NaN();
+  std::string policy = "paper";
   std::string format = "table";
   bool json = false;
   std::string plot;
@@ -174,6 +175,7 @@ int run_sweep_command(const SweepArgs& a) {
   options.flights = a.flights;
   options.jobs = a.jobs;
   options.base_seed = a.seed;
+  (void)avoid::parse_policy(a.policy, &options.policy);  // checked by the option
   if (!std::isnan(a.duration)) options.duration_s = a.duration;
   const bool sharded = !a.shard.empty();
   if (sharded && !parse_shard(a.shard, &options.shard_index, &options.shard_count)) {
@@ -275,6 +277,11 @@ void add_sweep_command(CLI::App* sim, int* exit_code) {
       ->add_option("--duration", sweep_args->duration,
                    "Flight time per flight in s (default: the world's)")
       ->check(CLI::Range(1.0, 86400.0));
+  sweep
+      ->add_option("--policy", sweep_args->policy,
+                   "paper (the paper's decision tree) or tofpilot (docs/onboard.md)")
+      ->check(CLI::IsMember({"paper", "tofpilot"}))
+      ->capture_default_str();
   add_output_options(sweep, &sweep_args->format, &sweep_args->json, &sweep_args->plot);
   sweep
       ->add_option("--shard", sweep_args->shard,

@@ -85,6 +85,7 @@ Json sweep_identity(const SweepShard& s) {
           {"seed", s.options.base_seed},
           {"duration_s", s.options.duration_s ? Json(*s.options.duration_s) : Json(nullptr)},
           {"ideal_sensor", !s.options.realistic_sensor},
+          {"policy", avoid::to_string(s.options.policy)},
           {"shard_count", s.options.shard_count}};
 }
 
@@ -109,6 +110,7 @@ std::string sweep_shard_json(const SweepShard& s) {
       {"seed", s.options.base_seed},
       {"duration_s", s.options.duration_s ? Json(*s.options.duration_s) : Json(nullptr)},
       {"ideal_sensor", !s.options.realistic_sensor},
+      {"policy", avoid::to_string(s.options.policy)},
       {"shard", {{"index", s.options.shard_index + 1}, {"count", s.options.shard_count}}},
       {"results", flights}};
   return doc.dump(1) + "\n";
@@ -146,6 +148,13 @@ SweepShard parse_sweep_shard(std::string_view input) {
   const Json& duration = field(doc, "duration_s", "");
   if (!duration.is_null()) s.options.duration_s = number(doc, "duration_s", "", 1.0, 86400.0);
   s.options.realistic_sensor = !boolean(doc, "ideal_sensor", "");
+  // Added after version 1's first files: a shard without it was flown by the paper policy.
+  if (doc.contains("policy")) {
+    const Json& policy = doc.at("policy");
+    if (!policy.is_string() || !avoid::parse_policy(policy.get<std::string>(), &s.options.policy)) {
+      fail("policy", "must be \"paper\" or \"tofpilot\"");
+    }
+  }
   const Json& shard = field(doc, "shard", "");
   if (!shard.is_object()) fail("shard", "must be an object {index, count}");
   s.options.shard_count = static_cast<int>(integer(shard, "count", "shard.", 1, 100000));

@@ -10,6 +10,7 @@ avoid::AvoidServiceConfig service_config(const PaperControllerConfig& c) {
   s.steering = c.steering;
   s.flight_time_s = c.flight_time_s;
   s.swarm.enabled = c.swarm_guard;
+  s.policy = c.policy;
   s.auto_takeoff = true;  // the paper's app takes off by itself
   return s;
 }

@@ -23,6 +23,7 @@ PaperControllerConfig make_controller_config(const World& world, const RunOption
   c.steering = options.steering.value_or(world.run.steering);
   c.flight_time_s = options.duration_s.value_or(world.run.duration_s);
   c.swarm_guard = options.swarm_guard;
+  c.policy = options.policy;
   // The core's accel limits and relax steps are per nominal frame period.
   c.params.frame_period_s = static_cast<float>(1.0 / options.tof_rate_hz);
   return c;
@@ -101,6 +102,7 @@ std::vector<SweepFlight> run_sweep_flights(const World& world, const SweepOption
         run.seed = options.base_seed + static_cast<std::uint64_t>(out.flight);
         run.spawn_offset = out.flight;
         run.realistic_sensor = options.realistic_sensor;
+        run.policy = options.policy;
         const FlightSummary r = run_paper_flight(world, run).summaries.front();
         out.crashed = r.crashed;
         out.crash_label = r.crashed ? crash_label(r) : "";

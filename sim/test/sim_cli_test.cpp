@@ -122,6 +122,22 @@ TEST_F(SimCliTest, RunJsonPrintsOneObjectPerDrone) {
   EXPECT_GT(j["min_clearance_m"].get<double>(), 0.0);
 }
 
+// --policy tofpilot flies the braking test too (it stops for the board: the speed it allows
+// lets it stop within what it sees); an unknown policy is a usage error.
+TEST_F(SimCliTest, RunFliesThePolicyItIsGiven) {
+  const CommandResult r = run("sim run --world wall --policy tofpilot --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(lines(r.out).at(0));
+  EXPECT_FALSE(j["crashed"].get<bool>()) << r.out;
+  EXPECT_GT(j["distance_m"].get<double>(), 1.0) << "it flew";
+  ASSERT_TRUE(j["stop_distance_m"].is_number()) << "it stopped before the board";
+  const CommandResult paper = run("sim run --world wall --json");
+  EXPECT_NE(lines(paper.out).at(0), lines(r.out).at(0)) << "not the paper policy's flight";
+  const CommandResult bad = run("sim run --world wall --policy magic");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(contains(bad.err, "--policy")) << bad.err;
+}
+
 TEST_F(SimCliTest, RunJsonWithSeveralDrones) {
   const CommandResult r = run("sim run --world maze --drones 3 --duration 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -387,6 +403,8 @@ TEST_F(SimCliTest, MergeRefusesShardsThatAreNotOneWholeSweep) {
                 other)
                 .exit_code,
             0);
+  const std::string tofpilot = (dir_ / "tofpilot.json").string();
+  ASSERT_EQ(run(sweep + "--policy tofpilot --shard 3/3 --output " + tofpilot).exit_code, 0);
   const std::string s1 = (dir_ / "s1.json").string(), s2 = (dir_ / "s2.json").string();
   struct Case {
     std::string files, says;
@@ -395,6 +413,7 @@ TEST_F(SimCliTest, MergeRefusesShardsThatAreNotOneWholeSweep) {
       {s1 + " " + s2, "shard 3/3 is missing"},
       {s1 + " " + s2 + " " + s2, "again"},
       {s1 + " " + s2 + " " + other, "seed"},
+      {s1 + " " + s2 + " " + tofpilot, "policy"},
       {s1 + " " + (dir_ / "nope.json").string(), "no such file"},
   };
   for (const Case& c : cases) {
@@ -412,6 +431,11 @@ TEST_F(SimCliTest, MergeRefusesShardsThatAreNotOneWholeSweep) {
   EXPECT_TRUE(contains(r.err, bad.string())) << r.err;
   EXPECT_TRUE(contains(r.err, "results[0].flight_time_s: missing")) << r.err;
   EXPECT_EQ(run("sim sweep merge " + write("x.json", "[1,2]").string()).exit_code, 2);
+  std::string unknown_policy = slurp(dir_ / "tofpilot.json");
+  unknown_policy.replace(unknown_policy.find("\"tofpilot\""), 10, "\"magic\"");
+  const CommandResult p = run("sim sweep merge " + write("policy.json", unknown_policy).string());
+  EXPECT_EQ(p.exit_code, 2);
+  EXPECT_TRUE(contains(p.err, "policy: must be")) << p.err;
   // Bad --shard values and --output without it.
   for (const char* shard : {"0/3", "4/3", "3", "a/b", "1/0", "1/3x"}) {
     const CommandResult b = run(sweep + "--shard " + shard);

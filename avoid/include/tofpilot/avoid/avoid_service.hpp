@@ -14,6 +14,7 @@
 #include "tofpilot/onboard/avoidance_core.hpp"
 #include "tofpilot/onboard/depth_frame.hpp"
 #include "tofpilot/onboard/supervisor.hpp"
+#include "tofpilot/onboard/tofpilot_policy.hpp"
 
 namespace tofpilot::avoid {
 
@@ -37,9 +38,19 @@ struct SwarmGuardConfig {
   float back_off_mps = 0.1f;
 };
 
+/// Which policy decides: the paper's (frame-exact, the reference) or tofpilot's (a memory of
+/// what it has seen, moved with the state estimate; docs/onboard.md).
+enum class Policy : std::uint8_t { kPaper, kTofpilot };
+[[nodiscard]] const char* to_string(Policy policy) noexcept;
+/// "paper" or "tofpilot"; false for anything else.
+[[nodiscard]] bool parse_policy(const std::string& name, Policy* out) noexcept;
+
 struct AvoidServiceConfig {
   onboard::AvoidanceParams params{};  ///< max_vx_mps = vmax, default_height_m = cruise height
-  bool steering = true;               ///< false: yaw rate sent as 0 (braking experiments)
+  Policy policy = Policy::kPaper;
+  /// The tofpilot policy's tunables; its vmax and cruise height are taken from `params`.
+  onboard::TofpilotParams tofpilot{};
+  bool steering = true;  ///< false: yaw rate sent as 0 (braking experiments)
   /// Flight timer from the first processed frame (the app's ToFly); 0 = none.
   double flight_time_s = 0.0;
   /// Send a take-off when a drone is seen landed for the first time (the paper's app does;
@@ -120,8 +131,14 @@ class AvoidService {
 
  private:
   struct Drone {
-    explicit Drone(const onboard::AvoidanceParams& p) : core(p), supervisor(p) {}
+    Drone(const onboard::AvoidanceParams& p, const onboard::TofpilotParams& t)
+        : core(p), tofpilot(t), supervisor(p) {}
     onboard::AvoidanceCore core;
+    onboard::TofpilotPolicy tofpilot;
+    onboard::MotionEstimate motion;  // from the last state estimate
+    float last_yaw_deg = 0.0f;
+    std::uint64_t last_state_ns = 0;
+    bool has_state = false;
     onboard::Supervisor supervisor;
     bool takeoff_sent = false;
     bool flying = false;
@@ -145,6 +162,12 @@ class AvoidService {
     DroneStats stats;
   };
   Drone& drone(std::uint16_t id);
+  void update_motion(Drone& d, const idl::DroneState& state);
+  /// The policy's setpoint for this frame into `c`; they fill the decision message.
+  void decide_paper(Drone& d, const idl::DepthFrame& frame, idl::Command* c,
+                    idl::AvoidanceDecision* m);
+  void decide_tofpilot(Drone& d, const idl::DepthFrame& frame, idl::Command* c,
+                       idl::AvoidanceDecision* m);
   /// Changes a velocity setpoint to keep away from the other drones; true if it did.
   bool apply_swarm_guard(const idl::DepthFrame& frame, idl::Command* c) const;
   struct Neighbour {

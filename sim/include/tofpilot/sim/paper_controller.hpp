@@ -20,6 +20,7 @@ struct PaperControllerConfig {
   /// Flight timer from the first processed frame (the app's ToFly); 0 = none.
   double flight_time_s = 0.0;
   bool swarm_guard = true;  ///< keep drones apart (AvoidServiceConfig::swarm)
+  avoid::Policy policy = avoid::Policy::kPaper;
 };
 
 class PaperController final : public Controller {

@@ -26,6 +26,7 @@ struct RunOptions {
   /// Absolute positioning (Lighthouse-like) instead of the flow deck; default: the world's.
   std::optional<bool> absolute_positioning;
   bool swarm_guard = true;  ///< PaperControllerConfig::swarm_guard
+  avoid::Policy policy = avoid::Policy::kPaper;
   std::uint64_t seed = 7;
   int drones = 1;
   int spawn_offset = 0;
@@ -64,6 +65,7 @@ struct SweepOptions {
   std::uint64_t base_seed = 7;
   std::optional<double> duration_s;
   bool realistic_sensor = true;
+  avoid::Policy policy = avoid::Policy::kPaper;
   /// A deterministic slice for one machine of many: flight j of the sweep (j = speed index x
   /// flights + k) belongs to shard j % shard_count. shard_index is 0-based.
   int shard_index = 0;
