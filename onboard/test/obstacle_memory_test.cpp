@@ -7,26 +7,19 @@
 
 #include <gtest/gtest.h>
 
+#include "memory_frames.hpp"
+
 namespace tofpilot::onboard {
 namespace {
 
-constexpr float kHeightM = 0.4f;
+using testing::moving;
+
 constexpr float kDt = 1.0f / 15.0f;
 
-MotionEstimate hover() {
-  MotionEstimate m;
-  m.height_m = kHeightM;
-  return m;
-}
+MotionEstimate hover() { return moving(); }
 
 // Every zone of the middle rows (3 and 4, within 3 deg of the axis) at `mm`; the rest empty.
-DepthFrame wall_frame(std::int16_t mm) {
-  DepthFrame f = DepthFrame::all_invalid();
-  for (std::size_t row = 3; row <= 4; ++row) {
-    for (std::size_t col = 0; col < 8; ++col) f.set_zone(row, col, mm);
-  }
-  return f;
-}
+DepthFrame wall_frame(std::int16_t mm) { return testing::wall_rows(mm, 3, 4); }
 
 // One column (a thin vertical leg) at `mm`, every row.
 DepthFrame leg_frame(std::size_t col, std::int16_t mm) {

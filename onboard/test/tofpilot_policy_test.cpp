@@ -7,27 +7,15 @@
 
 #include <gtest/gtest.h>
 
+#include "memory_frames.hpp"
+
 namespace tofpilot::onboard {
 namespace {
 
-constexpr float kHeightM = 0.4f;
-
-MotionEstimate moving(float vx_mps = 0.0f, float yaw_rate_dps = 0.0f) {
-  MotionEstimate m;
-  m.vx_mps = vx_mps;
-  m.yaw_rate_dps = yaw_rate_dps;
-  m.height_m = kHeightM;
-  return m;
-}
+using testing::moving;
 
 // A wall across the whole field of view at `mm` (the middle rows: inside the flight band).
-DepthFrame wall(std::int16_t mm) {
-  DepthFrame f = DepthFrame::all_invalid();
-  for (std::size_t row = 2; row <= 5; ++row) {
-    for (std::size_t col = 0; col < 8; ++col) f.set_zone(row, col, mm);
-  }
-  return f;
-}
+DepthFrame wall(std::int16_t mm) { return testing::wall_rows(mm, 2, 5); }
 
 TEST(TofpilotPolicy, InTheOpenItSpeedsUpToWhatItCouldStopForWithinTheLeastVisibleRange) {
   TofpilotParams params;
