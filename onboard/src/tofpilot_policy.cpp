@@ -34,7 +34,9 @@ float clamp(float v, float lo, float hi) noexcept { return v < lo ? lo : (v > hi
 static_assert(sizeof(TofpilotPolicy) <= TofpilotPolicy::kStaticBytesMax);
 
 TofpilotPolicy::TofpilotPolicy(const TofpilotParams& params) noexcept
-    : params_(params), memory_(params.memory) {}
+    : params_(params), memory_(params.memory) {
+  visible_speed_mps_ = stoppable_speed(params_.visible_range_m);
+}
 
 void TofpilotPolicy::reset() noexcept {
   memory_.reset();
@@ -138,8 +140,7 @@ void TofpilotPolicy::decide(const DepthFrame& frame, const MotionEstimate& motio
       clamp(params_.yaw_gain_per_s * static_cast<float>(choice) * kStepRad * kRadToDeg,
             -params_.max_yaw_rate_dps, params_.max_yaw_rate_dps);
   float limit = stoppable_speed(out->free_m[kCentre]);
-  const float visible = stoppable_speed(params_.visible_range_m);
-  if (visible < limit) limit = visible;
+  if (visible_speed_mps_ < limit) limit = visible_speed_mps_;
   if (params_.max_vx_mps < limit) limit = params_.max_vx_mps;
   // Turning hard, slower: the velocity lags the heading, and the body slides outward.
   limit *= 1.0f - 0.5f * (yaw_dps < 0.0f ? -yaw_dps : yaw_dps) / params_.max_yaw_rate_dps;

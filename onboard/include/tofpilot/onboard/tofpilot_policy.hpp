@@ -79,6 +79,7 @@ class TofpilotPolicy final {
   std::int8_t previous_choice_ = 0;
   std::int8_t spot_turn_ = 0;  ///< +1 left, -1 right while turning on the spot, else 0
   float previous_vx_mps_ = 0.0f;
+  float visible_speed_mps_ = 0.0f;  ///< stoppable within visible_range_m: fixed by the params
 };
 
 }  // namespace tofpilot::onboard
