@@ -2,7 +2,8 @@
 # tofpilot::world — the worlds drones fly in: plane geometry, the world format
 # (docs/world-format.md) and its loader, the bundled worlds in worlds/, and the floor plan with
 # trajectories as SVG.
-add_library(tofpilot_world STATIC src/geometry.cpp src/world_loader.cpp src/floor_plan.cpp)
+add_library(tofpilot_world STATIC src/geometry.cpp src/world_loader.cpp src/floor_plan.cpp
+                           src/room_generator.cpp)
 add_library(tofpilot::world ALIAS tofpilot_world)
 target_include_directories(tofpilot_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(tofpilot_world PUBLIC cxx_std_20)

@@ -27,6 +27,8 @@
 #include "tofpilot/host/format.hpp"
 #include "tofpilot/world/world.hpp"
 
+#include "tofpilot/world/room_generator.hpp"
+
 #ifndef TOFPILOT_SIM_WORLDS_DIR
 #define TOFPILOT_SIM_WORLDS_DIR "world/worlds"
 #endif
@@ -832,6 +834,11 @@ World load_world_file(const std::string& path) {
 }
 
 World load_world(const std::string& name_or_path) {
+  if (name_or_path.rfind("room:", 0) == 0) {
+    if (const auto seed = parse_room_name(name_or_path)) return generate_room(*seed);
+    throw WorldError(name_or_path, 0, "world",
+                     "a generated room is named room:<seed>, the seed a decimal number");
+  }
   const auto ends_with = [&name_or_path](std::string_view suffix) {
     return name_or_path.size() >= suffix.size() &&
            std::string_view(name_or_path).substr(name_or_path.size() - suffix.size()) == suffix;
