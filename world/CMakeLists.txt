@@ -15,6 +15,7 @@ tofpilot_warnings(tofpilot_world)
 if(TOFPILOT_BUILD_TESTING)
   tofpilot_add_test(SRC test/geometry_test.cpp LINKLIBS tofpilot::world)
   tofpilot_add_test(SRC test/world_loader_test.cpp LINKLIBS tofpilot::world)
+  tofpilot_add_test(SRC test/room_generator_test.cpp LINKLIBS tofpilot::world)
   tofpilot_add_test(SRC test/floor_plan_test.cpp LINKLIBS tofpilot::world tofpilot::svg
                     tofpilot::testing)
 endif()

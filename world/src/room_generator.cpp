@@ -80,11 +80,11 @@ class RoomBuilder {
     const auto has = features_of(seed_);
     walls();
     if (has[static_cast<std::size_t>(RoomFeature::kCorridor)]) corridor();
+    poles(2);                   // every room: some chromed metal ...
+    bins(draw_.integer(1, 3));  // ... and black, placed first so they always fit
     if (has[static_cast<std::size_t>(RoomFeature::kAisles)]) aisles();
     if (has[static_cast<std::size_t>(RoomFeature::kClutter)]) clutter();
     if (has[static_cast<std::size_t>(RoomFeature::kPoles)]) poles(draw_.integer(3, 8));
-    poles(2);  // every room: some chromed metal ...
-    bins(draw_.integer(1, 3));  // ... and black
     spawns();
     describe(has);
     return std::move(w_);
@@ -188,8 +188,8 @@ class RoomBuilder {
       if (!reserve(block, kItemGapM)) continue;
       for (int i = 0; i < shelves; ++i) {
         const double x = origin.x + i * (depth_m + aisle_m);
-        add(next_name("shelf"), box_polygon({x, origin.y}, {x + depth_m, origin.y + length_m}),
-            0.0, 1.8, m);
+        add(next_name("shelf"), box_polygon({x, origin.y}, {x + depth_m, origin.y + length_m}), 0.0,
+            1.8, m);
       }
       return;
     }
@@ -300,7 +300,8 @@ class RoomBuilder {
     w_.ceiling_material = Material::kWhite;
     w_.run.vmax_mps = 1.0;
     w_.run.steering = true;
-    w_.run.cruise_height_m = 0.4 + 0.1 * draw_.integer(0, 2);
+    constexpr std::array<double, 3> kHeightsM{0.4, 0.5, 0.6};
+    w_.run.cruise_height_m = kHeightsM[static_cast<std::size_t>(draw_.integer(0, 2))];
     w_.run.duration_s = 480.0;
     w_.run.spawn_jitter_m = 0.15;
     w_.run.spawn_yaw_jitter_deg = 180.0;
@@ -311,8 +312,8 @@ class RoomBuilder {
   World w_;
   double width_m_ = 0.0;
   double depth_m_ = 0.0;
-  std::vector<Aabb> taken_;          // footprints placed so far
-  std::optional<Aabb> corridor_;     // kept free of furniture (take-off is fine there)
+  std::vector<Aabb> taken_;       // footprints placed so far
+  std::optional<Aabb> corridor_;  // kept free of furniture (take-off is fine there)
   int n_ = 0;
 };
 

@@ -25,9 +25,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "tofpilot/host/format.hpp"
-#include "tofpilot/world/world.hpp"
-
 #include "tofpilot/world/room_generator.hpp"
+#include "tofpilot/world/world.hpp"
 
 #ifndef TOFPILOT_SIM_WORLDS_DIR
 #define TOFPILOT_SIM_WORLDS_DIR "world/worlds"
