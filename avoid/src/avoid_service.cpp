@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace tofpilot::avoid {
 
@@ -283,6 +284,14 @@ void AvoidService::on_depth_active(Drone& d, const idl::DepthFrame& frame, Avoid
                        out->commands.end());
 }
 
+bool AvoidService::ready_to_land(Drone& d, std::uint64_t now_ns) const {
+  if (config_.policy != Policy::kTofpilot) return true;
+  if (d.land_due_ns == 0) d.land_due_ns = now_ns;
+  const auto waited_s = static_cast<double>(now_ns - d.land_due_ns) * 1e-9;
+  d.tofpilot.prepare_landing();
+  return waited_s >= config_.land_clear_wait_s || d.tofpilot.landing_ready();
+}
+
 void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
   Drone& d = drone(frame.drone_id);
   d.last_frame_ns = frame.drone_stamp_ns;
@@ -297,13 +306,18 @@ void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
   const auto now_ms = static_cast<std::uint32_t>(frame.drone_stamp_ns / 1'000'000u);
   const onboard::SupervisorAction action =
       d.supervisor.update(now_ms, d.battery_v, d.flying, /*charging=*/false);
-  if (action == onboard::SupervisorAction::kLand) {
+  if (action == onboard::SupervisorAction::kLand && !ready_to_land(d, frame.drone_stamp_ns)) {
+    // Not onto a lamp's base or beside a leg, and not at speed: the tofpilot policy flies on
+    // until it has stopped where nothing it remembers is near (at most land_clear_wait_s).
+  } else if (action == onboard::SupervisorAction::kLand) {
     out->commands.push_back(
         command(d, frame.drone_id, idl::CommandMode::kLand, frame.drone_stamp_ns));
     d.landing_sent = true;
     return;
   }
-  if (action != onboard::SupervisorAction::kFly) return;
+  if (action != onboard::SupervisorAction::kFly && action != onboard::SupervisorAction::kLand) {
+    return;
+  }
   idl::Command c = command(d, frame.drone_id, idl::CommandMode::kVelocity, frame.drone_stamp_ns);
   idl::AvoidanceDecision m{};
   m.drone_id = frame.drone_id;
@@ -448,6 +462,7 @@ void AvoidService::on_command(const idl::Command& command, AvoidOutput* out) {
       d.supervisor.reset();
       d.silenced = false;
       d.landing_sent = false;
+      d.land_due_ns = 0;
       d.holding = false;
       d.takeoff_sent = true;
       break;

@@ -134,8 +134,8 @@ float ObstacleMemory::free_distance(float cos_h, float sin_h, float half_width_m
     const float lateral = p.y_m * cos_h - p.x_m * sin_h;
     const float lateral2 = lateral * lateral;
     if (lateral2 >= w2) continue;
-    if (along * along + lateral2 < w2) return 0.0f;  // already within reach of the body
-    if (along <= 0.0f) continue;                     // behind, and moving away
+    if (along <= 0.0f) continue;                     // behind, or beside: moving away from it
+    if (along * along + lateral2 < w2) return 0.0f;  // already within reach, and closing in
     const float contact_m = along - std::sqrt(w2 - lateral2);
     if (contact_m < free_m) free_m = contact_m;
   }

@@ -66,6 +66,9 @@ struct AvoidServiceConfig {
   /// while the drone flies: longer than a scheduling hiccup, so two healthy participants do not
   /// swap; the simulator's (or bridge's) deadman holds the drone meanwhile.
   double takeover_after_s = 1.0;
+  /// The tofpilot policy lands only after it stopped, looked around and found nothing
+  /// within its land_clear_m (a lamp's base, a chair's legs): for at most this long.
+  double land_clear_wait_s = 12.0;
   SwarmGuardConfig swarm{};
   /// Answer every depth frame with exactly one command stamped with the frame's time: the
   /// decision, a land, or an idle (no-op) when there is nothing to say. A lockstep transport
@@ -148,6 +151,7 @@ class AvoidService {
     float battery_v = 4.2f;
     float hold_z_m = 0.0f;  // the last commanded height
     std::uint64_t last_frame_ns = 0;
+    std::uint64_t land_due_ns = 0;  // drone clock when the supervisor first said land
     bool seen_frame = false;
     std::uint32_t last_frame_seq = 0;
     std::uint64_t last_frame_stamp_ns = 0;  // of the last frame itself (last_frame_ns moves)
@@ -162,6 +166,9 @@ class AvoidService {
     DroneStats stats;
   };
   Drone& drone(std::uint16_t id);
+  /// True when the drone may land now (see land_clear_wait_s); until then the tofpilot
+  /// policy prepares its landing.
+  [[nodiscard]] bool ready_to_land(Drone& d, std::uint64_t now_ns) const;
   void update_motion(Drone& d, const idl::DroneState& state);
   /// The policy's setpoint for this frame into `c`; they fill the decision message.
   void decide_paper(Drone& d, const idl::DepthFrame& frame, idl::Command* c,
