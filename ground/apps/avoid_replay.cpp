@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "avoid_replay.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "tofpilot/ground/recording.hpp"
@@ -11,6 +13,27 @@ namespace tofpilot::ground::cli {
 namespace {
 
 constexpr double kFloatTolerance = 1e-5;
+constexpr double kFasterMps = 1e-3;  // below this, the same speed
+
+struct NearestZone {
+  std::int32_t mm = std::numeric_limits<std::int32_t>::max();
+  std::uint8_t row = 0;
+  std::uint8_t col = 0;
+  double height_m = 0;  // of the drone, from the last state before the frame
+};
+
+NearestZone nearest_valid_zone(const idl::DepthFrame& f) {
+  const onboard::DepthFrame core = avoid::to_core_frame(f);
+  NearestZone n;
+  const std::size_t width = core.width();
+  for (std::size_t i = 0; i < core.zone_count(); ++i) {
+    if (onboard::zone_valid(core, i) && core.distance_mm[i] >= 0 && core.distance_mm[i] < n.mm) {
+      n = {core.distance_mm[i], static_cast<std::uint8_t>(i / width),
+           static_cast<std::uint8_t>(i % width)};
+    }
+  }
+  return n;
+}
 
 void compare(const idl::AvoidanceDecision& rec, const idl::AvoidanceDecision& ours, bool golden,
              std::vector<FieldDiff>* out) {
@@ -75,6 +98,8 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
   using Key = std::pair<std::uint16_t, std::uint32_t>;  // drone, frame seq
   std::map<Key, idl::AvoidanceDecision> recorded;
   std::map<Key, idl::AvoidanceDecision> ours;
+  std::map<Key, NearestZone> nearest;
+  std::map<std::uint16_t, double> height_m;
   for (const mcap::Message* m : file.by_log_time()) {
     const auto k = kinds.find(m->channel_id);
     if (k == kinds.end()) continue;
@@ -88,6 +113,9 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
       }
       if (!wanted(f.drone_id)) continue;
       ++r.frames;
+      NearestZone& n = nearest[{f.drone_id, f.seq}];
+      n = nearest_valid_zone(f);
+      n.height_m = height_m[f.drone_id];
       service.on_depth(f, &out);
     } else if (topic == "tofpilot/state") {
       idl::DroneState s;
@@ -95,6 +123,7 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
         ++r.undecodable;
         continue;
       }
+      height_m[s.drone_id] = static_cast<double>(s.position_m[2]);
       if (wanted(s.drone_id)) {
         service.on_state(s, &out);
       } else {
@@ -135,6 +164,22 @@ IntoAvoidReport replay_into_avoid(const mcap::File& file, const IntoAvoidOptions
       continue;
     }
     ++r.compared;
+    const auto near = nearest.find(key);
+    if (near != nearest.end() && near->second.mm < kNearMm) {
+      ++r.near_frames;
+      // Forward, and faster forward than the recorded decision (backing off less hard is
+      // not it).
+      const auto ours_vx = static_cast<double>(it->second.sp_vx_mps);
+      if (ours_vx > kFasterMps && ours_vx > static_cast<double>(rec.sp_vx_mps) + kFasterMps) {
+        ++r.faster_near;
+        if (r.faster_near_listed.size() < o.max_listed) {
+          r.faster_near_listed.push_back(
+              {key.first, key.second, rec.stamp_ns, near->second.mm, near->second.row,
+               near->second.col, it->second.target_min_distance_mm, near->second.height_m,
+               static_cast<double>(rec.sp_vx_mps), static_cast<double>(it->second.sp_vx_mps)});
+        }
+      }
+    }
     FrameDiff diff{key.first, key.second, rec.stamp_ns, {}, "differs"};
     compare(rec, it->second, r.golden, &diff.fields);
     if (diff.fields.empty()) {

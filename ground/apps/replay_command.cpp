@@ -65,6 +65,7 @@ int run_into_avoid(const ReplayArgs& a) {
   o.service.params.max_vx_mps = a.vmax;
   o.service.params.default_height_m = a.cruise_height;
   o.service.steering = a.steering == "on";
+  (void)avoid::parse_policy(a.policy, &o.service.policy);  // the option checked the name
   for (const int d : a.drones) o.drones.insert(static_cast<std::uint16_t>(d));
   o.max_listed = a.list;
   IntoAvoidReport r;
@@ -97,6 +98,22 @@ int run_into_avoid(const ReplayArgs& a) {
       listed.push_back(e);
     }
     j["listed"] = listed;
+    j["near_frames"] = r.near_frames;
+    j["faster_near"] = r.faster_near;
+    nlohmann::ordered_json faster = nlohmann::ordered_json::array();
+    for (const FasterNear& n : r.faster_near_listed) {
+      faster.push_back({{"drone_id", n.drone_id},
+                        {"frame_seq", n.frame_seq},
+                        {"stamp_ns", n.stamp_ns},
+                        {"nearest_mm", n.nearest_mm},
+                        {"nearest_row", n.nearest_row},
+                        {"nearest_col", n.nearest_col},
+                        {"ours_free_ahead_mm", n.ours_free_ahead_mm},
+                        {"height_m", n.height_m},
+                        {"recorded_vx_mps", n.recorded_vx_mps},
+                        {"ours_vx_mps", n.ours_vx_mps}});
+    }
+    j["faster_near_listed"] = faster;
     std::cout << j.dump() << "\n";
   } else {
     std::cout << "into avoid (policy " << a.policy << ", vmax " << fixed(a.vmax, 2)
@@ -122,9 +139,20 @@ int run_into_avoid(const ReplayArgs& a) {
       if (r.differing > r.listed.size()) {
         std::cout << "  (" << r.differing - r.listed.size() << " more; --list N shows more)\n";
       }
+      std::cout << r.near_frames << " frames with a valid zone nearer than " << kNearMm
+                << " mm: " << r.faster_near
+                << " where ours commands more forward speed than the recorded decision\n";
+      for (const FasterNear& n : r.faster_near_listed) {
+        std::cout << "  drone " << n.drone_id << " frame " << n.frame_seq << " (t "
+                  << fixed(static_cast<double>(n.stamp_ns) * 1e-9, 3) << " s): nearest "
+                  << n.nearest_mm << " mm, recorded vx " << fixed(n.recorded_vx_mps, 3)
+                  << " m/s, ours " << fixed(n.ours_vx_mps, 3) << " m/s\n";
+      }
     }
   }
-  return r.differing == 0 && f.problems.empty() ? 0 : kExitRuntime;
+  if (!f.problems.empty()) return kExitRuntime;
+  if (a.policy == "tofpilot") return r.faster_near == 0 ? 0 : kExitRuntime;
+  return r.differing == 0 ? 0 : kExitRuntime;
 }
 
 int run_replay(const ReplayArgs& a) {
@@ -219,8 +247,12 @@ void add_replay_command(CLI::App& app, int* exit_code) {
                 "No DDS: run the recorded depth frames (with the recorded states and the "
                 "ground's commands) through an avoidance core here and compare its decisions "
                 "with the recorded tofpilot/decision frame by frame; exit 1 if any differ");
-  rep->add_option("--policy", pa->policy, "--into-avoid: the policy")
-      ->check(CLI::IsMember({"paper"}))
+  rep->add_option("--policy", pa->policy,
+                  "--into-avoid: paper (exit 1 if a decision differs from the recorded one) or "
+                  "tofpilot (its decisions differ by design: exit 1 if it commands more "
+                  "forward speed than the recorded decision while a valid zone is nearer "
+                  "than 0.5 m)")
+      ->check(CLI::IsMember({"paper", "tofpilot"}))
       ->capture_default_str();
   rep->add_option("--vmax", pa->vmax, "--into-avoid: maximum forward speed, m/s")
       ->check(CLI::Range(0.05F, 5.0F))
