@@ -111,7 +111,8 @@ target_compile_definitions(tests_record_replay_test PRIVATE
 # Alone (SERIAL): it expects every frame of best-effort topics at 10x real time, which a
 # saturated machine does not guarantee (one lost decision of 938 seen once beside other tests).
 tofpilot_add_test(SRC dataset_replay_test.cpp
-                  LINKLIBS tofpilot::ground tofpilot::testing nlohmann_json::nlohmann_json
+                  LINKLIBS tofpilot::ground tofpilot::onboard tofpilot::testing
+                           nlohmann_json::nlohmann_json
                   USES_CLI LABELS ground mcap dataset NETNS SERIAL)
 # The recorder under a 100-drone swarm for 60 s: zero samples lost (label `load`: run alone in
 # the ci preset, not under the sanitizers).

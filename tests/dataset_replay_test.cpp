@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <string>
@@ -23,6 +24,7 @@
 
 #include "tofpilot/ground/mcap.hpp"
 #include "tofpilot/idl/cdr.hpp"
+#include "tofpilot/onboard/tofpilot_policy.hpp"
 
 namespace tofpilot {
 namespace {
@@ -185,6 +187,64 @@ TEST(DatasetIntoAvoid, EveryRecordReproducesItsGoldenFile) {
   }
   EXPECT_EQ(records, 42U);
   EXPECT_EQ(frames, 22605U);  // every frame of the dataset (docs/dataset.md)
+}
+
+// The issue's sanity check for the tofpilot policy on real flights: every frame where it
+// commands forward speed above the recorded (original firmware) decision while a valid zone
+// is nearer than 0.5 m. Each one must have a reason: the drone low (take-off, landing, on the
+// floor: the near zone is floor), or it could still stop within the free path it saw ahead
+// (hard brake, reaction time and margin as in TofpilotParams).
+TEST(DatasetIntoAvoid, TofpilotIsFasterNearSomethingOnlyWhereItCanStopOrIsOnTheFloor) {
+  ASSERT_TRUE(std::filesystem::is_directory(kDataset)) << kDataset;
+  const testing::ScratchDir dir("dataset_into_avoid_tofpilot");
+  const onboard::TofpilotParams params;
+  constexpr double kLowM = 0.25;  // taking off, landing or on the floor: the floor fills the view
+  std::uint64_t frames = 0, near = 0, faster = 0, low = 0, stoppable = 0;
+  for (const auto& group : std::filesystem::directory_iterator(kDataset)) {
+    if (!group.is_directory()) continue;
+    for (const auto& rec : std::filesystem::directory_iterator(group.path())) {
+      if (!rec.is_directory()) continue;
+      const auto file = dir.path() / (rec.path().filename().string() + ".mcap");
+      ASSERT_EQ(testing::run_command(
+                    kTofpilot, "import-dataset " + rec.path().string() + " -o " + file.string(),
+                    dir.path())
+                    .exit_code,
+                0);
+      const auto r = testing::run_command(
+          kTofpilot,
+          "replay " + file.string() + " --into-avoid --policy tofpilot --json --list 100000",
+          dir.path());
+      const auto j = nlohmann::json::parse(r.out);
+      EXPECT_EQ(r.exit_code, j["faster_near"].get<std::uint64_t>() == 0 ? 0 : 1) << rec.path();
+      EXPECT_EQ(j["compared"], j["frames"]) << rec.path();
+      ASSERT_EQ(j["faster_near_listed"].size(), j["faster_near"].get<std::size_t>());
+      frames += j["compared"].get<std::uint64_t>();
+      near += j["near_frames"].get<std::uint64_t>();
+      for (const auto& f : j["faster_near_listed"]) {
+        ++faster;
+        const double v = f["ours_vx_mps"].get<double>();
+        EXPECT_GT(v, f["recorded_vx_mps"].get<double>());
+        EXPECT_LT(f["nearest_mm"].get<int>(), 500);
+        if (f["height_m"].get<double>() < kLowM) {
+          ++low;
+          continue;
+        }
+        const double free_m = f["ours_free_ahead_mm"].get<double>() * 1e-3;
+        const double stop_m = v * static_cast<double>(params.reaction_s) +
+                              v * v / (2.0 * static_cast<double>(params.hard_brake_mps2));
+        EXPECT_LE(stop_m, free_m - static_cast<double>(params.stop_margin_m) + 1e-3)
+            << rec.path() << " frame " << f["frame_seq"] << ": " << f.dump();
+        ++stoppable;
+      }
+    }
+  }
+  EXPECT_EQ(frames, 22605U);
+  EXPECT_GT(near, 0U);
+  // For the record (the issue's closing note reports them).
+  std::cout << "tofpilot on the dataset: " << frames << " frames, " << near
+            << " with a valid zone nearer than 0.5 m, " << faster
+            << " faster than the recorded decision: " << low << " low (floor), " << stoppable
+            << " within what it can stop for\n";
 }
 
 // Regression (issue 14): a failed import overwrote a good output with an empty file that

@@ -44,7 +44,7 @@ struct FasterNear {
   std::uint16_t drone_id = 0;
   std::uint32_t frame_seq = 0;
   std::uint64_t stamp_ns = 0;
-  std::int32_t nearest_mm = 0;  ///< the frame's nearest valid zone ...
+  std::int32_t nearest_mm = 0;   ///< the frame's nearest valid zone ...
   std::uint8_t nearest_row = 0;  ///< ... its row (0 top) and column (0 the drone's left)
   std::uint8_t nearest_col = 0;
   std::int32_t ours_free_ahead_mm = 0;  ///< tofpilot: the free path ahead it saw (its memory)
@@ -65,8 +65,8 @@ struct IntoAvoidReport {
   std::map<std::string, std::uint64_t> field_counts;  ///< frames differing per field
   std::vector<FrameDiff> listed;                      ///< the first max_listed
   std::uint64_t undecodable = 0;                      ///< payloads skipped (malformed)
-  std::uint64_t near_frames = 0;    ///< compared frames with a valid zone nearer than kNearMm
-  std::uint64_t faster_near = 0;    ///< of those, frames where ours is faster forward
+  std::uint64_t near_frames = 0;  ///< compared frames with a valid zone nearer than kNearMm
+  std::uint64_t faster_near = 0;  ///< of those, frames where ours is faster forward
   std::vector<FasterNear> faster_near_listed;  ///< the first max_listed
 };
 

@@ -318,7 +318,9 @@ void add_demo_command(CLI::App& app, int* exit_code) {
       "summary and writes the SVG plot (and the logs) to --out. Ctrl-C stops everything.\n"
       "Default lockstep: deterministic and as fast as the participants answer; --realtime or "
       "--rate X to watch it live in the ground monitor.");
-  cmd->add_option("--world", a->world, "World name or YAML file")->capture_default_str();
+  cmd->add_option("--world", a->world,
+                  "World: a bundled name, room:<seed> (a generated room) or a YAML file")
+      ->capture_default_str();
   cmd->add_option("--drones", a->drones, "Number of drones (one per world spawn)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

@@ -99,8 +99,11 @@ void add_run_command(CLI::App* sim, int* exit_code) {
   CLI::App* run = sim->add_subcommand(
       "run",
       "Fly drones in a world (the paper policy, or --policy tofpilot); a summary per drone.\n"
-      "Worlds: a bundled name (see 'tofpilot sim worlds') or a YAML file (docs/world-format.md).");
-  run->add_option("--world", run_args->world, "World name or YAML file")->required();
+      "Worlds: a bundled name (see 'tofpilot sim worlds'), room:<seed> for a generated room, or a "
+      "YAML file (docs/world-format.md).");
+  run->add_option("--world", run_args->world,
+                  "World: a bundled name, room:<seed> (a generated room) or a YAML file")
+      ->required();
   run->add_option("--vmax", run_args->vmax, "Maximum forward speed in m/s (default: the world's)")
       ->check(CLI::Range(0.05, 5.0));
   run->add_option("--seed", run_args->seed, "Seed of every random source")->capture_default_str();

@@ -356,7 +356,10 @@ void add_serve_command(CLI::App* sim, int* exit_code) {
       "time unless --rate is given.\n"
       "Ctrl-C ends the run and prints the summary. All traffic stays on 127.0.0.1 unless "
       "--network lan is given.");
-  serve->add_option("--world", serve_args->world, "World name or YAML file")->required();
+  serve
+      ->add_option("--world", serve_args->world,
+                   "World: a bundled name, room:<seed> (a generated room) or a YAML file")
+      ->required();
   serve->add_option("--drones", serve_args->drones, "Number of drones (one per world spawn)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

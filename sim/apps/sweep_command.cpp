@@ -259,7 +259,9 @@ void add_sweep_command(CLI::App* sim, int* exit_code) {
   CLI::App* sweep = sim->add_subcommand(
       "sweep", "The paper's reliability test: many flights per speed, crash-free rate and means.");
   // Required unless merging (checked in the callback: CLI11 would ask it of merge too).
-  sweep->add_option("--world", sweep_args->world, "World name or YAML file (required)");
+  sweep->add_option(
+      "--world", sweep_args->world,
+      "World: a bundled name, room:<seed> (a generated room) or a YAML file (required)");
   sweep->add_option("--vmax", sweep_args->vmax_list, "Comma-separated speeds in m/s")
       ->capture_default_str();
   sweep

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// `tofpilot sim worlds`: the bundled worlds.
+// `tofpilot sim worlds`: the bundled worlds and the generated rooms.
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -28,13 +28,19 @@ int run_worlds() {
       return kExitRuntime;
     }
   }
+  // Generated rooms: one per seed, never tuned on (docs/world-format.md, "Generated rooms").
+  const World example = load_world("room:1");
+  std::cout << "room:<seed>: a generated room for any seed, e.g. room:1: " << example.description
+            << " (" << example.obstacles.size() << " obstacles, 0 people, " << example.spawns.size()
+            << " spawns)\n";
   return 0;
 }
 
 }  // namespace
 
 void add_worlds_command(CLI::App* sim, int* exit_code) {
-  CLI::App* worlds = sim->add_subcommand("worlds", "List the bundled worlds.");
+  CLI::App* worlds = sim->add_subcommand(
+      "worlds", "List the bundled worlds, and the generated rooms room:<seed>.");
   worlds->callback([exit_code] { *exit_code = run_worlds(); });
 }
 

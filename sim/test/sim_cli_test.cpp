@@ -138,6 +138,26 @@ TEST_F(SimCliTest, RunFliesThePolicyItIsGiven) {
   EXPECT_TRUE(contains(bad.err, "--policy")) << bad.err;
 }
 
+// Generated rooms (room:<seed>) are worlds like any other: the same flight twice, and a
+// sweep over one; a bad seed is named. The tofpilot policy flies a short sweep in one without
+// a crash (a check that can fail: room 3 holds chromed poles, bins and glass).
+TEST_F(SimCliTest, GeneratedRoomsFlyLikeBundledWorlds) {
+  const CommandResult a = run("sim run --world room:3 --duration 30 --policy tofpilot --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const json j = json::parse(lines(a.out).at(0));
+  EXPECT_EQ(j["world"], "room:3");
+  EXPECT_GT(j["distance_m"].get<double>(), 5.0) << "it flew";
+  EXPECT_EQ(run("sim run --world room:3 --duration 30 --policy tofpilot --json").out, a.out);
+  const CommandResult sweep =
+      run("sim sweep --world room:3 --vmax 1 --flights 4 --duration 60 --policy tofpilot --json");
+  ASSERT_EQ(sweep.exit_code, 0) << sweep.err;
+  const json s = json::parse(sweep.out);
+  EXPECT_EQ(s.at(0)["crashes"], 0) << sweep.out;
+  const CommandResult bad = run("sim run --world room:three");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(contains(bad.err, "room:three")) << bad.err;
+}
+
 TEST_F(SimCliTest, RunJsonWithSeveralDrones) {
   const CommandResult r = run("sim run --world maze --drones 3 --duration 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -471,8 +491,9 @@ TEST_F(SimCliTest, WorldsListsTheBundledWorlds) {
   const CommandResult r = run("sim worlds");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto out = lines(r.out);
-  ASSERT_EQ(out.size(), kBundledWorlds.size()) << r.out;
-  for (std::size_t i = 0; i < out.size(); ++i) {
+  ASSERT_EQ(out.size(), kBundledWorlds.size() + 1) << r.out;
+  EXPECT_EQ(out.back().rfind("room:<seed>: ", 0), 0u) << out.back();
+  for (std::size_t i = 0; i < kBundledWorlds.size(); ++i) {
     EXPECT_EQ(out[i].rfind(kBundledWorlds[i] + ": ", 0), 0u) << out[i];
     EXPECT_TRUE(contains(out[i], " spawns)")) << out[i];
   }
