@@ -12,11 +12,15 @@
 #include "semihost.h"
 
 #include "tofpilot/onboard/avoidance_core.hpp"
+#include "tofpilot/onboard/tofpilot_policy.hpp"
 
 namespace m4 = tofpilot::onboard::m4bench;
 using tofpilot::onboard::AvoidanceCore;
 using tofpilot::onboard::DepthFrame;
 using tofpilot::onboard::FrameDecision;
+using tofpilot::onboard::MotionEstimate;
+using tofpilot::onboard::TofpilotDecision;
+using tofpilot::onboard::TofpilotPolicy;
 
 // The measured region is everything between the return of m4_mark_begin and the return of
 // m4_mark_end. noipa keeps GCC from dropping or inlining the empty calls.
@@ -46,6 +50,9 @@ constexpr std::size_t kChunkFrames = 32;                 // frames per semihosti
 // Semihosting I/O buffers (static: the stack stays small, no heap exists).
 std::array<std::uint8_t, kChunkFrames * m4::kFrameBytes> g_in;
 std::array<std::uint8_t, kChunkFrames * m4::kDecisionBytes> g_out;
+// The policies (static: their fixed memory is part of the image, as on the drone).
+AvoidanceCore g_core;
+TofpilotPolicy g_tofpilot;
 
 bool read_exact(int fd, void* buf, std::size_t len) { return sh_read(fd, buf, len) == 0; }
 bool write_exact(int fd, const void* buf, std::size_t len) { return sh_write(fd, buf, len) == 0; }
@@ -81,30 +88,42 @@ int run() {
                       static_cast<std::uint32_t>(m4::kDecisionWords), records);
   if (!write_exact(out, header.data(), header.size())) return kShortWrite;
 
-  AvoidanceCore core;
   DepthFrame frame{};
+  MotionEstimate motion{};
   FrameDecision decision{};
+  TofpilotDecision tofpilot{};
   std::uint32_t frames_done = 0;
   for (std::uint32_t r = 0; r < records; ++r) {
     std::array<std::uint8_t, m4::kFrameRecordHeaderBytes> rh{};
     if (!read_exact(in, rh.data(), rh.size())) return kShortRead;
     const std::uint32_t count = m4::get_u32(&rh[0]);
     const std::uint32_t width = m4::get_u32(&rh[4]);
+    const std::uint32_t policy = m4::get_u32(&rh[8]);
     if (count > kMaxFramesPerRecord || (width != 4 && width != 8)) return kBadRecord;
+    if (policy != m4::kPolicyPaper && policy != m4::kPolicyTofpilot) return kBadRecord;
     m4::put_u32(rh.data(), count);
     if (!write_exact(out, rh.data(), m4::kDecisionRecordHeaderBytes)) return kShortWrite;
 
-    core.reset();  // the state right after take-off
+    g_core.reset();  // the state right after take-off
+    g_tofpilot.reset();
     for (std::uint32_t done = 0; done < count;) {
       const std::uint32_t rest = count - done;
       const std::size_t n = rest < kChunkFrames ? rest : kChunkFrames;
       if (!read_exact(in, g_in.data(), n * m4::kFrameBytes)) return kShortRead;
       for (std::size_t k = 0; k < n; ++k) {
         m4::decode_frame(&g_in[k * m4::kFrameBytes], width, &frame);
-        m4_mark_begin();
-        core.step(frame, &decision);
-        m4_mark_end();
-        m4::encode_decision(decision, &g_out[k * m4::kDecisionBytes]);
+        m4::decode_motion(&g_in[k * m4::kFrameBytes], &motion);
+        if (policy == m4::kPolicyTofpilot) {
+          m4_mark_begin();
+          g_tofpilot.decide(frame, motion, &tofpilot);
+          m4_mark_end();
+          m4::encode_tofpilot_decision(tofpilot, &g_out[k * m4::kDecisionBytes]);
+        } else {
+          m4_mark_begin();
+          g_core.step(frame, &decision);
+          m4_mark_end();
+          m4::encode_decision(decision, &g_out[k * m4::kDecisionBytes]);
+        }
       }
       if (!write_exact(out, g_out.data(), n * m4::kDecisionBytes)) return kShortWrite;
       done += static_cast<std::uint32_t>(n);

@@ -6,10 +6,13 @@
 //
 // frames.bin (host -> guest)
 //   file header   4 x u32: kFramesMagic, kFormatVersion, record count, total frame count
-//   per record    2 x u32: frame count, grid width (4 or 8)
+//   per record    3 x u32: frame count, grid width (4 or 8), policy (kPolicyPaper or
+//                 kPolicyTofpilot)
 //                 then per frame kFrameBytes bytes:
 //                   64 x i16 distance_mm, 64 x u8 nb_target, 64 x u8 status (zone order;
-//                   a 4x4 record uses the first 16 entries of each array, the rest is 0)
+//                   a 4x4 record uses the first 16 entries of each array, the rest is 0),
+//                   5 x f32 the state estimate before the frame (MotionEstimate: vx, vy,
+//                   yaw rate, height, pitch; the paper policy ignores it)
 //
 // decisions (expected.bin from the host core, m4_out.bin from the guest; identical layout)
 //   file header   4 x u32: kDecisionsMagic, kFormatVersion, kDecisionWords, record count
@@ -25,17 +28,22 @@
 
 #include "tofpilot/onboard/avoidance_core.hpp"
 #include "tofpilot/onboard/depth_frame.hpp"
+#include "tofpilot/onboard/tofpilot_policy.hpp"
 
 namespace tofpilot::onboard::m4bench {
 
 inline constexpr std::uint32_t kFramesMagic = 0x52465054u;     // "TPFR"
 inline constexpr std::uint32_t kDecisionsMagic = 0x43445054u;  // "TPDC"
-inline constexpr std::uint32_t kFormatVersion = 1;
+inline constexpr std::uint32_t kFormatVersion = 2;
+inline constexpr std::uint32_t kPolicyPaper = 0;
+inline constexpr std::uint32_t kPolicyTofpilot = 1;
 
 inline constexpr std::size_t kFileHeaderBytes = 16;
-inline constexpr std::size_t kFrameRecordHeaderBytes = 8;
+inline constexpr std::size_t kFrameRecordHeaderBytes = 12;
 inline constexpr std::size_t kDecisionRecordHeaderBytes = 4;
-inline constexpr std::size_t kFrameBytes = kMaxZones * 2 + kMaxZones + kMaxZones;  // 256
+inline constexpr std::size_t kZoneBytes = kMaxZones * 2 + kMaxZones + kMaxZones;  // 256
+inline constexpr std::size_t kMotionBytes = 5 * 4;
+inline constexpr std::size_t kFrameBytes = kZoneBytes + kMotionBytes;
 
 /// One word per field of FrameDecision, in this order.
 inline constexpr std::array<const char*, 21> kDecisionWordNames{"features.group_count",
@@ -147,6 +155,40 @@ constexpr void encode_decision(const FrameDecision& d, std::uint8_t* p) noexcept
   std::array<std::uint32_t, kDecisionWords> w{};
   decision_words(d, &w);
   for (std::size_t i = 0; i < kDecisionWords; ++i) put_u32(p + 4 * i, w[i]);
+}
+
+/// The state estimate after the frame's zones (kMotionBytes).
+constexpr void encode_motion(const MotionEstimate& m, std::uint8_t* p) noexcept {
+  p += kZoneBytes;
+  put_u32(p, std::bit_cast<std::uint32_t>(m.vx_mps));
+  put_u32(p + 4, std::bit_cast<std::uint32_t>(m.vy_mps));
+  put_u32(p + 8, std::bit_cast<std::uint32_t>(m.yaw_rate_dps));
+  put_u32(p + 12, std::bit_cast<std::uint32_t>(m.height_m));
+  put_u32(p + 16, std::bit_cast<std::uint32_t>(m.pitch_deg));
+}
+constexpr void decode_motion(const std::uint8_t* p, MotionEstimate* m) noexcept {
+  p += kZoneBytes;
+  m->vx_mps = std::bit_cast<float>(get_u32(p));
+  m->vy_mps = std::bit_cast<float>(get_u32(p + 4));
+  m->yaw_rate_dps = std::bit_cast<float>(get_u32(p + 8));
+  m->height_m = std::bit_cast<float>(get_u32(p + 12));
+  m->pitch_deg = std::bit_cast<float>(get_u32(p + 16));
+}
+
+/// A tofpilot decision as kDecisionWords words: the 13 free distances, the chosen heading,
+/// turning on the spot, the speed limit, the nearest point, the setpoint.
+static_assert(TofpilotDecision::kHeadings + 4 + 4 == kDecisionWords);
+constexpr void encode_tofpilot_decision(const TofpilotDecision& d, std::uint8_t* p) noexcept {
+  std::size_t i = 0;
+  for (const float f : d.free_m) put_u32(p + 4 * i++, float_word(f));
+  put_u32(p + 4 * i++, static_cast<std::uint32_t>(static_cast<std::int32_t>(d.chosen)));
+  put_u32(p + 4 * i++, d.turning_on_spot ? 1u : 0u);
+  put_u32(p + 4 * i++, float_word(d.speed_limit_mps));
+  put_u32(p + 4 * i++, float_word(d.nearest_m));
+  put_u32(p + 4 * i++, float_word(d.setpoint.vx_mps));
+  put_u32(p + 4 * i++, float_word(d.setpoint.vy_mps));
+  put_u32(p + 4 * i++, float_word(d.setpoint.z_m));
+  put_u32(p + 4 * i, float_word(d.setpoint.yaw_rate_dps));
 }
 
 }  // namespace tofpilot::onboard::m4bench

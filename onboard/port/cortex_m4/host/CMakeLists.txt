@@ -22,6 +22,13 @@ if(TOFPILOT_BUILD_TESTING)
                     COMMAND ${PROJECT_SOURCE_DIR}/tools/m4-bench
                     ARGS --frames ${PROJECT_SOURCE_DIR}/tests/data/synthetic_state_ToF.csv
                     LABELS m4 SERIAL TIMEOUT 600)
-  set_tests_properties(onboard_m4_bench_gate onboard_m4_synthetic_equivalence PROPERTIES
+  # The tofpilot policy, fed each record's state estimate: frame-exact between the host and the
+  # M4 on every dataset frame. No gate yet: it costs about 17,000 instructions a frame against
+  # issue 16's 5,000 (docs/onboard.md).
+  tofpilot_add_test(NAME onboard_m4_tofpilot_equivalence
+                    COMMAND ${PROJECT_SOURCE_DIR}/tools/m4-bench ARGS --policy tofpilot
+                    LABELS m4 SERIAL TIMEOUT 900)
+  set_tests_properties(onboard_m4_bench_gate onboard_m4_synthetic_equivalence
+                       onboard_m4_tofpilot_equivalence PROPERTIES
     ENVIRONMENT "TOFPILOT_M4_BENCH_HOST=$<TARGET_FILE:tofpilot_m4_bench_host>")
 endif()

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <cinttypes>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -33,10 +34,12 @@
 
 #include "bench_record.hpp"
 
+#include "tofpilot/dataset/csv_table.hpp"
 #include "tofpilot/dataset/tof_csv.hpp"
 #include "tofpilot/host/error.hpp"
 #include "tofpilot/host/exit_codes.hpp"
 #include "tofpilot/onboard/avoidance_core.hpp"
+#include "tofpilot/onboard/tofpilot_policy.hpp"
 
 namespace {
 
@@ -44,7 +47,10 @@ namespace m4 = tofpilot::onboard::m4bench;
 namespace fs = std::filesystem;
 using tofpilot::onboard::AvoidanceCore;
 using tofpilot::onboard::FrameDecision;
+using tofpilot::onboard::MotionEstimate;
 using tofpilot::onboard::Resolution;
+using tofpilot::onboard::TofpilotDecision;
+using tofpilot::onboard::TofpilotPolicy;
 
 using tofpilot::host::kExitOk;
 constexpr int kExitMismatch = tofpilot::host::kExitRuntime;  // the M4 and the host disagree
@@ -61,8 +67,8 @@ class UsageError : public Failure {
 
 constexpr std::string_view kUsage =
     "usage:\n"
-    "  tofpilot_m4_bench_host prepare --frames-out F --expected-out E [--records-out R] "
-    "CSV...\n"
+    "  tofpilot_m4_bench_host prepare --frames-out F --expected-out E [--records-out R]\n"
+    "                                 [--policy paper|tofpilot] CSV...\n"
     "  tofpilot_m4_bench_host compare --expected E --actual A [--records R] [--deltas D]\n"
     "                                 [--show N] [--per-record]\n";
 
@@ -123,14 +129,76 @@ std::uint32_t to_u32(std::size_t n, const char* what) {
 
 // --- prepare -------------------------------------------------------------------------------
 
+/// One row of the state estimate: time, body velocity, yaw, height, pitch (nose down +).
+struct StateRow {
+  double t_ms = 0;
+  MotionEstimate motion;
+  double yaw_deg = 0;
+};
+
+/// The record's state estimate (state_Crazyflie_group00/01.csv beside its state_ToF.csv),
+/// as `tofpilot import-dataset` reads it: velocity with the nearest attitude, the legacy
+/// pitch sign fixed, the velocity turned into the body frame, the yaw rate from two rows.
+std::vector<StateRow> read_motion(const fs::path& csv) {
+  namespace ds = tofpilot::dataset;
+  const fs::path dir = csv.parent_path();
+  const ds::CsvTable pos = ds::read_csv_table(dir / "state_Crazyflie_group00.csv", "group00");
+  const ds::CsvTable att = ds::read_csv_table(dir / "state_Crazyflie_group01.csv", "group01");
+  std::vector<std::array<double, 3>> rpy_rows;  // t, pitch, yaw
+  const std::size_t a_t = att.column("timeStamp"), a_p = att.column("stateEstimate.pitch"),
+                    a_y = att.column("stateEstimate.yaw");
+  for (const auto& [line, row] : att.rows) {
+    rpy_rows.push_back(
+        {att.number(line, row, a_t), att.number(line, row, a_p), att.number(line, row, a_y)});
+  }
+  if (rpy_rows.empty()) throw Failure(dir.string() + ": no attitude rows");
+  const std::size_t c_t = pos.column("timeStamp"), c_z = pos.column("stateEstimate.z"),
+                    c_vx = pos.column("stateEstimate.vx"), c_vy = pos.column("stateEstimate.vy");
+  std::vector<StateRow> out;
+  std::size_t k = 0;
+  for (const auto& [line, row] : pos.rows) {
+    StateRow s;
+    s.t_ms = pos.number(line, row, c_t);
+    while (k + 1 < rpy_rows.size() &&
+           std::abs(rpy_rows[k + 1][0] - s.t_ms) <= std::abs(rpy_rows[k][0] - s.t_ms)) {
+      ++k;
+    }
+    s.yaw_deg = rpy_rows[k][2];
+    const double yaw = s.yaw_deg * 3.14159265358979323846 / 180.0;
+    const double vx = pos.number(line, row, c_vx), vy = pos.number(line, row, c_vy);
+    s.motion.vx_mps = static_cast<float>(std::cos(yaw) * vx + std::sin(yaw) * vy);
+    s.motion.vy_mps = static_cast<float>(-std::sin(yaw) * vx + std::cos(yaw) * vy);
+    s.motion.height_m = static_cast<float>(pos.number(line, row, c_z));
+    s.motion.pitch_deg = static_cast<float>(-rpy_rows[k][1]);
+    if (!out.empty() && s.t_ms > out.back().t_ms) {
+      double turned = s.yaw_deg - out.back().yaw_deg;
+      if (turned > 180.0) turned -= 360.0;
+      if (turned < -180.0) turned += 360.0;
+      s.motion.yaw_rate_dps = static_cast<float>(turned / ((s.t_ms - out.back().t_ms) * 1e-3));
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+/// The last state before `t_ms` (the first one before the first state).
+MotionEstimate motion_at(const std::vector<StateRow>& states, double t_ms) {
+  const auto it = std::upper_bound(states.begin(), states.end(), t_ms,
+                                   [](double t, const StateRow& s) { return t < s.t_ms; });
+  return it == states.begin() ? states.front().motion : std::prev(it)->motion;
+}
+
 int prepare(const std::string& frames_out, const std::string& expected_out,
-            const std::string& records_out, const std::vector<std::string>& csvs) {
+            const std::string& records_out, bool tofpilot_policy,
+            const std::vector<std::string>& csvs) {
   if (csvs.empty()) throw UsageError("prepare: no state_ToF.csv given");
   std::vector<std::uint8_t> frames(m4::kFileHeaderBytes);
   std::vector<std::uint8_t> expected(m4::kFileHeaderBytes);
   std::ostringstream records;
   AvoidanceCore core;
   FrameDecision decision{};
+  TofpilotPolicy tofpilot;
+  TofpilotDecision tofpilot_decision{};
   std::array<std::uint8_t, m4::kFrameBytes> frame_bytes{};
   std::array<std::uint8_t, m4::kDecisionBytes> decision_bytes{};
   std::size_t total = 0;
@@ -142,16 +210,29 @@ int prepare(const std::string& frames_out, const std::string& expected_out,
         record.empty() || record.front().frame.resolution == Resolution::k8x8 ? 8u : 4u;
     append_u32(&frames, to_u32(record.size(), "frames"));
     append_u32(&frames, width);
+    append_u32(&frames, tofpilot_policy ? m4::kPolicyTofpilot : m4::kPolicyPaper);
     append_u32(&expected, to_u32(record.size(), "frames"));
     core.reset();  // state right after take-off, as the guest does
+    tofpilot.reset();
+    const std::vector<StateRow> states =
+        tofpilot_policy ? read_motion(csv) : std::vector<StateRow>{};
     for (const auto& f : record) {
       if ((f.frame.resolution == Resolution::k8x8 ? 8u : 4u) != width) {
         throw Failure(csv + ": mixed 4x4 and 8x8 frames");
       }
       m4::encode_frame(f.frame, frame_bytes.data());
+      const MotionEstimate motion = tofpilot_policy
+                                        ? motion_at(states, static_cast<double>(f.timestamp_ms))
+                                        : MotionEstimate{};
+      m4::encode_motion(motion, frame_bytes.data());
       frames.insert(frames.end(), frame_bytes.begin(), frame_bytes.end());
-      core.step(f.frame, &decision);
-      m4::encode_decision(decision, decision_bytes.data());
+      if (tofpilot_policy) {
+        tofpilot.decide(f.frame, motion, &tofpilot_decision);
+        m4::encode_tofpilot_decision(tofpilot_decision, decision_bytes.data());
+      } else {
+        core.step(f.frame, &decision);
+        m4::encode_decision(decision, decision_bytes.data());
+      }
       expected.insert(expected.end(), decision_bytes.begin(), decision_bytes.end());
     }
     total += record.size();
@@ -377,8 +458,12 @@ int run(int argc, char** argv) {
     const auto f = take("--frames-out", true);
     const auto e = take("--expected-out", true);
     const auto r = take("--records-out", false);
+    const auto policy = take("--policy", false);
+    if (!policy.empty() && policy != "paper" && policy != "tofpilot") {
+      throw UsageError("prepare: --policy is paper or tofpilot, not '" + policy + "'");
+    }
     if (!opt.empty()) throw UsageError("prepare: unknown option " + opt.begin()->first);
-    rc = prepare(f, e, r, positional);
+    rc = prepare(f, e, r, policy == "tofpilot", positional);
   } else if (mode == "compare") {
     const auto e = take("--expected", true);
     const auto a = take("--actual", true);
