@@ -59,21 +59,27 @@ start demo demo --world wall --drones 1 --realtime --duration 600 --dds "$vendor
   --out "$work/demo"
 
 # Every participant (the demo's three children, not the demo itself, which only starts them)
-# holds a socket: bounded wait, 180 s (15 processes starting at once under the sanitizers are
-# slow); they all live longer than that and are killed at the end.
+# holds a socket: bounded wait, 180 s of wall clock (15 processes starting at once under the
+# sanitizers are slow); they all live longer than that and are killed at the end. One `ss` per
+# round: a round per participant took minutes on a loaded machine and ran into ctest's timeout
+# instead of naming what was missing.
 all_pids() {
   local p
   for p in "${pids[@]}"; do echo "$p"; done
   pgrep -P "${pids[-1]}" || true
 }
 participant_pids() { all_pids | grep -vx "${pids[-1]}"; }
-have_socket() { ss -uatnp -H | grep -q "pid=$1,"; }
-for _ in $(seq 1 1800); do
+deadline=$((SECONDS + 180))
+while :; do
+  ss -uatnp -H >"$work/ss_wait.txt"
   missing=""
-  for p in $(participant_pids); do have_socket "$p" || missing="$missing $p(${names[$p]:-demo child})"; done
+  for p in $(participant_pids); do
+    grep -q "pid=$p," "$work/ss_wait.txt" || missing="$missing $p(${names[$p]:-demo child})"
+  done
   children=$(pgrep -P "${pids[-1]}" | wc -l || true)
   [ -z "$missing" ] && [ "$children" -eq 3 ] && break
-  sleep 0.1
+  [ "$SECONDS" -ge "$deadline" ] && break
+  sleep 0.2
 done
 [ -z "$missing" ] || fail "no socket after 180 s for pid(s)$missing"
 for p in "${pids[@]}"; do
