@@ -163,20 +163,23 @@ TEST_P(GroundOverDds, ShowsEachDroneWithRatesAndLinkHealthThatDegradesWhenStates
 }
 
 TEST_P(GroundOverDds, TwoAvoidanceSendersForOneDroneAreReported) {
-  for (int i = 0; i < 5; ++i) {
+  // Both senders keep commanding until the station has heard them: samples written before the
+  // station's reader matched the writer are gone (volatile), and across vendors discovery can
+  // take longer than a burst of writes (this test once waited 10 s for a burst that was lost).
+  std::uint32_t seq = 0;
+  ASSERT_TRUE(eventually([&] {
     states_->write(state(2, FlightMode::kFlying));
+    ++seq;
     for (const std::uint32_t sender : {0xAAAAu, 0xBBBBu}) {
       idl::Command c{};
       c.drone_id = 2;
       c.mode = CommandMode::kVelocity;
       c.source_id = 1;
       c.sender = sender;
-      c.seq = static_cast<std::uint32_t>(i + 1);
+      c.seq = seq;
       commands_out_->write(c);
     }
     std::this_thread::sleep_for(10ms);
-  }
-  ASSERT_TRUE(eventually([&] {
     const auto v = station_->view();
     const DroneView* d = find(v, 2);
     return d && d->avoid_senders == 2;
