@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 namespace tofpilot::avoid {
 
@@ -306,15 +305,14 @@ void AvoidService::decide(const idl::DepthFrame& frame, AvoidOutput* out) {
   const auto now_ms = static_cast<std::uint32_t>(frame.drone_stamp_ns / 1'000'000u);
   const onboard::SupervisorAction action =
       d.supervisor.update(now_ms, d.battery_v, d.flying, /*charging=*/false);
-  if (action == onboard::SupervisorAction::kLand && !ready_to_land(d, frame.drone_stamp_ns)) {
-    // Not onto a lamp's base or beside a leg, and not at speed: the tofpilot policy flies on
-    // until it has stopped where nothing it remembers is near (at most land_clear_wait_s).
-  } else if (action == onboard::SupervisorAction::kLand) {
+  if (action == onboard::SupervisorAction::kLand && ready_to_land(d, frame.drone_stamp_ns)) {
     out->commands.push_back(
         command(d, frame.drone_id, idl::CommandMode::kLand, frame.drone_stamp_ns));
     d.landing_sent = true;
     return;
   }
+  // Landing, but not ready (not onto a lamp's base or beside a leg, not at speed): the
+  // tofpilot policy flies on until it has stopped where nothing it remembers is near.
   if (action != onboard::SupervisorAction::kFly && action != onboard::SupervisorAction::kLand) {
     return;
   }

@@ -98,9 +98,8 @@ std::int8_t TofpilotPolicy::choose_heading(const TofpilotDecision& d) noexcept {
   for (std::uint8_t i = 0; i < kN; ++i) {
     const std::int8_t off = steps_off(i);
     float free_m = d.free_m[i] < params_.lookahead_m ? d.free_m[i] : params_.lookahead_m;
-    float comfort_m = d.comfort_m[i] < free_m ? d.comfort_m[i] : free_m;
     if (magnitude(off) > kSeenSteps && free_m > params_.open_m) free_m = params_.open_m;
-    if (comfort_m > free_m) comfort_m = free_m;
+    const float comfort_m = d.comfort_m[i] < free_m ? d.comfort_m[i] : free_m;
     free_m += params_.comfort_weight * comfort_m;
     const auto change = static_cast<std::int8_t>(off - previous_choice_);
     const float score = free_m - kTurnCostM * magnitude(off) - kSwitchCostM * magnitude(change);
